@@ -4,17 +4,24 @@
 //! For the planar WIP, the two-link arm and the 6-link spatial chain, criterion times one call of
 //! each implementation of M(q) and of C(q, q̇) q̇ + G(q):
 //!
-//! - `generated_prepared`: the generated code through [`Model::prepare`] (the fast path);
+//! - `generated_prepared`: the generated code through [`Model::prepare`] (the fast path); for
+//!   C q̇ + G that is `nonlinear_effects`, whose code the macro takes from the Christoffel form or
+//!   from its symbolic Newton–Euler recursion, whichever is cheaper (see `EQUATIONS_TEXT`);
 //! - `generated_direct`: the trait's direct methods, which recompute the constants every call;
 //! - `hand`: the hand-written closed forms of [`wip_tests::hand`] (WIP and arm only), with C q̇ + G
 //!   as one function, and `hand_separate` as the two calls the generated code makes;
 //! - `crba` / `rnea`: the numerical reference algorithms of [`wip_runtime::reference`];
 //!
-//! the two halves of the generated C q̇ + G alone (`generated_prepared_coriolis_vector`,
+//! the Christoffel form's two calls (`generated_prepared_separate`, C q̇ from the Christoffel
+//! symbols plus G) and each alone (`generated_prepared_coriolis_vector`,
 //! `generated_prepared_gravity`), and the generated C(q, q̇) and Christoffel symbols on the fast
 //! path. Each iteration is one call
 //! on the next of 64 pre-drawn random states, passed through `black_box`, as are the model, the
 //! prepared constants and the workspace, so nothing is hoisted out of the timing loop.
+//!
+//! For the full WIP, the reduced M̄ and C̄ν + Ḡ against the hand-written
+//! [`wip_tests::hand::HandFullWip`], and the simulator: a 1 s Dopri5 run and 10 s of RK4 at
+//! 1 kHz (steps per second).
 //!
 //! Times depend on the machine; the table printed at the end gives the medians (ns per call) and,
 //! as the machine-independent quantity, their ratios, all from this run's criterion estimates
@@ -42,12 +49,17 @@ type Group<'a> = BenchmarkGroup<'a, WallTime>;
 
 const PREPARED: &str = "generated_prepared";
 const DIRECT: &str = "generated_direct";
+const PREPARED_SEPARATE: &str = "generated_prepared_separate";
 const PREPARED_CORIOLIS: &str = "generated_prepared_coriolis_vector";
 const PREPARED_GRAVITY: &str = "generated_prepared_gravity";
 const HAND: &str = "hand";
 const HAND_SEPARATE: &str = "hand_separate";
 const CRBA: &str = "crba";
 const RNEA: &str = "rnea";
+
+const HAND_REDUCED_MASS: &str = "hand_reduced_mass_matrix";
+const HAND_REDUCED_NONLINEAR: &str = "hand_reduced_coriolis_gravity";
+const RK4_10S: &str = "rk4_10s_1khz";
 
 const MASS_MATRIX: &str = "mass_matrix";
 const NONLINEAR: &str = "coriolis_plus_gravity";
@@ -108,13 +120,11 @@ fn bench_model<M: Model<N>, const N: usize>(
     g.finish();
 
     let mut g = c.benchmark_group(format!("{prefix}.{NONLINEAR}"));
-    per_call(&mut g, PREPARED, states, |(q, qd)| {
+    per_call(&mut g, PREPARED, states, |(q, qd)| black_box(&prepared).nonlinear_effects(q, qd));
+    per_call(&mut g, DIRECT, states, |(q, qd)| black_box(model).nonlinear_effects(q, qd));
+    per_call(&mut g, PREPARED_SEPARATE, states, |(q, qd)| {
         let p = black_box(&prepared);
         p.coriolis_vector(q, qd) + p.gravity(q)
-    });
-    per_call(&mut g, DIRECT, states, |(q, qd)| {
-        let m = black_box(model);
-        m.coriolis_vector(q, qd) + m.gravity(q)
     });
     per_call(&mut g, PREPARED_CORIOLIS, states, |(q, qd)| {
         black_box(&prepared).coriolis_vector(q, qd)
@@ -180,7 +190,7 @@ fn benches(c: &mut Criterion) {
 /// The full WIP's reduced dynamics M̄(q) and C̄ν + Ḡ (what the simulator evaluates), and a 1 s
 /// unforced run of the simulator (Dopri5 at rtol = atol = 1e-9) from a small tilt.
 fn bench_reduced(c: &mut Criterion, full: &wip_models::FullWip) {
-    use wip_runtime::simulate::{Dopri5, Simulation};
+    use wip_runtime::simulate::{Dopri5, Rk4, Simulation};
     use wip_runtime::{Constrained, ConstrainedPlant};
     let k = full.constants::<f64>();
     let states: States<6> = draw(6);
@@ -196,6 +206,12 @@ fn bench_reduced(c: &mut Criterion, full: &wip_models::FullWip) {
             &nu,
         ) + <wip_models::FullWip as Constrained<6, 3, 3, 4>>::reduced_gravity_with(black_box(&k), q)
     });
+    let hand = wip_tests::hand::HandFullWip::new(full);
+    per_call(&mut g, HAND_REDUCED_MASS, &states, |(q, _)| black_box(&hand).reduced_mass_matrix(q));
+    per_call(&mut g, HAND_REDUCED_NONLINEAR, &states, |(q, qd)| {
+        let nu = qd.fixed_rows::<3>(0).into_owned();
+        black_box(&hand).reduced_nonlinear_effects(q, &nu)
+    });
     g.finish();
     let plant = ConstrainedPlant::<_, 6, 3, 3, 4>::new(full.clone());
     let mut q0 = SVector::<f64, 6>::zeros();
@@ -207,6 +223,13 @@ fn bench_reduced(c: &mut Criterion, full: &wip_models::FullWip) {
         b.iter(|| {
             let mut dopri = Dopri5::new(1e-9, 1e-9);
             Simulation::new(black_box(&plant), q0, nu0).until(1.0).record_every(0.1).run(&mut dopri)
+        })
+    });
+    // 10 000 fixed steps of 1 ms: the per-step cost of a real-time simulator loop.
+    g.bench_function(RK4_10S, |b| {
+        b.iter(|| {
+            let mut rk4 = Rk4::new(1e-3);
+            Simulation::new(black_box(&plant), q0, nu0).until(10.0).record_every(1.0).run(&mut rk4)
         })
     });
     g.finish();
@@ -310,27 +333,57 @@ fn print_table(since: SystemTime) {
         }
     }
     println!();
-    println!("C qd + G on the fast path, split: each call alone against RNEA (ns/call).");
+    println!("C qd + G on the fast path: nonlinear_effects against the Christoffel form's two");
+    println!("calls (C qd + G separately) and each alone, against RNEA (ns/call).");
     println!();
     println!(
-        "{:<13} {:>9} {:>9} {:>9} {:>9} | {:>9} {:>9}",
-        "model", "C qd", "G", "C qd + G", "ref", "C qd/ref", "G/ref"
+        "{:<13} {:>9} {:>9} {:>9} {:>9} {:>9} | {:>9} {:>9}",
+        "model", "C qd", "G", "C qd + G", "nonlin", "ref", "sep/ref", "nonlin/ref"
     );
     for (model, prefix) in MODELS {
         let group = format!("{prefix}.{NONLINEAR}");
         let t = |id: &str| median_ns(&dir, &group, id, since);
-        let (cqd, grav, both, refr) =
-            (t(PREPARED_CORIOLIS), t(PREPARED_GRAVITY), t(PREPARED), t(RNEA));
+        let (cqd, grav, sep, both, refr) =
+            (t(PREPARED_CORIOLIS), t(PREPARED_GRAVITY), t(PREPARED_SEPARATE), t(PREPARED), t(RNEA));
         println!(
-            "{:<13} {:>9} {:>9} {:>9} {:>9} | {:>9} {:>9}",
+            "{:<13} {:>9} {:>9} {:>9} {:>9} {:>9} | {:>9} {:>9}",
             model,
             cell(cqd),
             cell(grav),
+            cell(sep),
             cell(both),
             cell(refr),
-            ratio(cqd, refr),
-            ratio(grav, refr)
+            ratio(sep, refr),
+            ratio(both, refr)
         );
+    }
+    println!();
+    println!("Full WIP, reduced dynamics in ν = (v, ω, α̇) (ns/call), and the simulator.");
+    println!();
+    let group = "full_wip.reduced";
+    let t = |id: &str| median_ns(&dir, group, id, since);
+    for (label, generated, hand) in [
+        ("M̄", t("reduced_mass_matrix"), t(HAND_REDUCED_MASS)),
+        ("C̄ν + Ḡ", t("reduced_coriolis_gravity"), t(HAND_REDUCED_NONLINEAR)),
+    ] {
+        println!(
+            "{label:<8} generated {:>7}  hand {:>7}  generated/hand {:>7}",
+            cell(generated),
+            cell(hand),
+            ratio(generated, hand)
+        );
+    }
+    let t = |id: &str| median_ns(&dir, "full_wip.simulate", id, since);
+    if let Some(ns) = t(RK4_10S) {
+        println!(
+            "RK4, 10 s at 1 kHz: {:.2} ms per run, {:.0} ns per step, {:.2e} steps/s",
+            ns * 1e-6,
+            ns / 1e4,
+            1e4 / (ns * 1e-9)
+        );
+    }
+    if let Some(ns) = t("dopri5_1s") {
+        println!("Dopri5 (rtol = atol = 1e-9), 1 s: {:.1} µs per run", ns * 1e-3);
     }
 }
 

@@ -5,10 +5,11 @@
 //! that they equal the generated code.
 //!
 //! Arguments: `q` (rad or m) and `q̇` (rad/s or m/s), dimension 2. Results: M (kg, kg·m, kg·m²),
-//! C q̇ and G (N or N·m), both triangles of M filled.
+//! C q̇ and G (N or N·m), both triangles of M filled. The full WIP's baseline is its reduced
+//! dynamics in ν = (v, ω, α̇), the form the chapter writes (eqs. 3.78–3.80), completed.
 
-use wip_models::{PlanarWip, TwoLinkArm};
-use wip_runtime::nalgebra::{Matrix2, Vector2};
+use wip_models::{FullWip, PlanarWip, TwoLinkArm};
+use wip_runtime::nalgebra::{Matrix2, Matrix3, SVector, Vector2, Vector3};
 
 /// The sagittal-plane WIP, q = (x, α), chapter eqs. 3.78 and 3.80:
 /// `M = [[M + 2M_w + m + 2I_w/r², m l cos α], [m l cos α, m l² + I_M]]`,
@@ -128,6 +129,80 @@ impl HandTwoLinkArm {
         Vector2::new(
             h * qd[1] * (2.0 * qd[0] + qd[1]) + self.g1 * c1 + g12,
             -h * qd[0] * qd[0] + g12,
+        )
+    }
+}
+
+/// The full WIP's reduced dynamics `M̄(α) ν̇ + C̄(α, ν) ν + Ḡ(α)`, ν = (v, ω, α̇), derived by hand
+/// (Lagrange in v and α, Newton–Euler about the vertical for ω) in the model's conventions (full
+/// track d, right wheel at −d/2, inertias about the centres of mass):
+///
+/// - `M̄ = [[a, 0, m l cos α], [0, I_ω(α), 0], [m l cos α, 0, m l² + I_M]]`, with
+///   `a = M + 2M_w + m + 2I_w/r²` (eq. 3.78's coefficient) and the yaw inertia
+///   `I_ω(α) = I_pz + 2 I_wd + (M_w + I_w/r²) d²/2 + (m l² + I_xx) sin²α + I_zz cos²α
+///   − 2 I_xz sin α cos α` (eq. 3.79's, plus the pendulum's ΔI(α) the chapter drops);
+/// - `C̄ν + Ḡ = [−m l sin α (α̇² + ω²), I_ω'(α) α̇ ω + m l sin α v ω, −½ I_ω'(α) ω² − m g l sin α]`:
+///   eq. 3.78's α̇² term and eq. 3.80's gravity term, with the yaw terms a planar model cannot
+///   have (the centripetal `m l sin α ω²` of the centre of mass ahead of the axle, its reaction in
+///   the yaw row, and the pitch moment of ΔI).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HandFullWip {
+    /// `a = M + 2M_w + m + 2I_w/r²` (kg).
+    a: f64,
+    /// `m l` (kg·m).
+    ml: f64,
+    /// `m l² + I_M` (kg·m²).
+    pitch: f64,
+    /// `I_pz + 2 I_wd + (M_w + I_w/r²) d²/2 + I_zz`: the yaw inertia at α = 0 (kg·m²).
+    yaw0: f64,
+    /// `m l² + I_xx − I_zz` (kg·m²).
+    yaw_sin2: f64,
+    /// `I_xz` (kg·m²).
+    i_xz: f64,
+    /// `m g l` (N·m).
+    mgl: f64,
+}
+
+impl HandFullWip {
+    /// Precomputes the parameter-only products.
+    pub fn new(p: &FullWip) -> Self {
+        let ml = p.m * p.l;
+        HandFullWip {
+            a: p.m_p + 2.0 * p.m_w + p.m + 2.0 * p.i_w / (p.r * p.r),
+            ml,
+            pitch: ml * p.l + p.i_m,
+            yaw0: p.i_pz + 2.0 * p.i_wd + (p.m_w + p.i_w / (p.r * p.r)) * p.d * p.d * 0.5 + p.i_zz,
+            yaw_sin2: ml * p.l + p.i_xx - p.i_zz,
+            i_xz: p.i_xz,
+            mgl: ml * p.g,
+        }
+    }
+
+    /// `M̄(q)`; only α = q[3] enters.
+    #[inline]
+    pub fn reduced_mass_matrix(&self, q: &SVector<f64, 6>) -> Matrix3<f64> {
+        let (s, c) = q[3].sin_cos();
+        let m13 = self.ml * c;
+        let yaw = self.yaw0 + self.yaw_sin2 * s * s - 2.0 * self.i_xz * s * c;
+        Matrix3::new(self.a, 0.0, m13, 0.0, yaw, 0.0, m13, 0.0, self.pitch)
+    }
+
+    /// `C̄(q, ν) ν + Ḡ(q)`.
+    #[inline]
+    pub fn reduced_nonlinear_effects(
+        &self,
+        q: &SVector<f64, 6>,
+        nu: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        let (s, c) = q[3].sin_cos();
+        let (v, w, ad) = (nu[0], nu[1], nu[2]);
+        // dI_ω/dα, with sin 2α and cos 2α written out.
+        let slope = 2.0 * (self.yaw_sin2 * s * c - self.i_xz * (c * c - s * s));
+        let mls = self.ml * s;
+        Vector3::new(
+            -mls * (ad * ad + w * w),
+            (slope * ad + mls * v) * w,
+            -0.5 * slope * w * w - self.mgl * s,
         )
     }
 }

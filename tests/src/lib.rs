@@ -159,16 +159,17 @@ impl Structure {
     }
 }
 
-/// Worst relative errors of M (CRBA), C q̇ + G (RNEA), G, M q̈ + C q̇ + G and K + P against the
-/// runtime's numerical reference algorithms, over seeded random states. Worst relative errors of M, C q̇ + G, G and the energies over seeded random states.
+/// Worst relative errors of M (CRBA), C q̇ + G (RNEA), G, M q̈ + C q̇ + G, K + P and the one-call
+/// `nonlinear_effects` (RNEA) against the runtime's numerical reference algorithms, over seeded
+/// random states.
 pub fn compare_with_reference<M: Model<N>, const N: usize>(
     model: &M,
     samples: usize,
     seed: u64,
-) -> [f64; 5] {
+) -> [f64; 6] {
     let mut ws = ReferenceWorkspace::<f64, N>::new::<M>();
     let mut rng = Rng::new(seed);
-    let mut worst = [0.0f64; 5];
+    let mut worst = [0.0f64; 6];
     for _ in 0..samples {
         let q = rng.vector::<N>(3.0);
         let qd = rng.vector::<N>(2.0);
@@ -187,6 +188,10 @@ pub fn compare_with_reference<M: Model<N>, const N: usize>(
         let k_ref = reference::kinetic_energy(model, &mut ws, &q, &qd)
             + reference::potential_energy(model, &mut ws, &q);
         worst[4] = worst[4].max((k - k_ref).abs() / k_ref.abs().max(1.0));
+        // The one-call form, whichever derivation the macro emitted for it.
+        let combined = model.nonlinear_effects(&q, &qd);
+        worst[5] = worst[5]
+            .max(rel_err(&combined, &reference::coriolis_plus_gravity(model, &mut ws, &q, &qd)));
     }
     worst
 }
@@ -194,7 +199,14 @@ pub fn compare_with_reference<M: Model<N>, const N: usize>(
 /// Asserts every error of [`compare_with_reference`] is within `tol` (relative).
 pub fn assert_agrees<M: Model<N>, const N: usize>(model: &M, samples: usize, seed: u64, tol: f64) {
     let w = compare_with_reference(model, samples, seed);
-    let labels = ["M (CRBA)", "C q̇ + G (RNEA)", "G (RNEA)", "M q̈ + C q̇ + G (RNEA)", "K + P"];
+    let labels = [
+        "M (CRBA)",
+        "C q̇ + G (RNEA)",
+        "G (RNEA)",
+        "M q̈ + C q̇ + G (RNEA)",
+        "K + P",
+        "nonlinear_effects (RNEA)",
+    ];
     for (l, e) in labels.iter().zip(w) {
         assert!(
             e <= tol,

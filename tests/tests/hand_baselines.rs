@@ -129,3 +129,44 @@ fn hand_baselines_match_the_default_models() {
     );
     assert!(e <= TOL, "two-link arm (default): {e:e}");
 }
+
+#[test]
+fn hand_full_wip_equals_generated_reduced_dynamics() {
+    use wip_models::FullWip;
+    use wip_runtime::nalgebra::{SVector, Vector3};
+    use wip_runtime::Constrained;
+    use wip_tests::hand::HandFullWip;
+    let mut rng = Rng::new(67);
+    for _ in 0..20 {
+        let d = FullWip::default();
+        // Every parameter scaled independently, so no coefficient can hide behind another; the
+        // product of inertia may be of either sign.
+        let mut u = |x: f64| x * (0.5 + rng.uniform(0.0, 1.0));
+        let p = FullWip {
+            m_p: u(d.m_p),
+            i_pz: u(d.i_pz),
+            m_w: u(d.m_w),
+            i_w: u(d.i_w),
+            i_wd: u(d.i_wd),
+            r: u(d.r),
+            d: u(d.d),
+            m: u(d.m),
+            l: u(d.l),
+            i_xx: u(d.i_xx),
+            i_m: u(d.i_m),
+            i_zz: u(d.i_zz),
+            i_xz: u(0.01) - 0.01,
+            g: u(d.g),
+        };
+        let hand = HandFullWip::new(&p);
+        let mut e = 0.0f64;
+        for _ in 0..20 {
+            let q: SVector<f64, 6> = rng.vector(3.0);
+            let nu: Vector3<f64> = rng.vector(2.0);
+            e = e.max(rel_err(&p.reduced_mass_matrix(&q), &hand.reduced_mass_matrix(&q)));
+            let generated = p.reduced_coriolis_vector(&q, &nu) + p.reduced_gravity(&q);
+            e = e.max(rel_err(&generated, &hand.reduced_nonlinear_effects(&q, &nu)));
+        }
+        assert!(e <= TOL, "full WIP: hand-written reduced dynamics differ by {e:e}");
+    }
+}

@@ -122,6 +122,18 @@ pub trait Model<const N: usize>: Sized {
     /// Generalized gravity `G(q) = ∂P/∂q` (eq. 3.58).
     fn gravity_with<T: Scalar>(k: &Self::Constants<T>, q: &SVector<T, N>) -> SVector<T, N>;
 
+    /// `C(q, q̇) q̇ + G(q)` in one call: what forward dynamics and computed-torque control need.
+    /// The derive macro emits whichever of its two derivations is cheaper for the model (the
+    /// Christoffel symbols plus ∂P/∂q, or a symbolic Newton–Euler recursion) and reports which in
+    /// [`Model::EQUATIONS_TEXT`]; the default adds the two functions.
+    fn nonlinear_effects_with<T: Scalar>(
+        k: &Self::Constants<T>,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+    ) -> SVector<T, N> {
+        Self::coriolis_vector_with(k, q, qd) + Self::gravity_with(k, q)
+    }
+
     /// Christoffel symbols of the first kind, `c[i][j][k] = c_ijk = ½(∂m_kj/∂q_i + ∂m_ki/∂q_j −
     /// ∂m_ij/∂q_k)` (eq. 3.57); symmetric in `i, j`.
     fn christoffel_with<T: Scalar>(k: &Self::Constants<T>, q: &SVector<T, N>) -> [[[T; N]; N]; N];
@@ -175,6 +187,11 @@ pub trait Model<const N: usize>: Sized {
     /// `G(q)`; see [`Model::gravity_with`].
     fn gravity<T: Scalar>(&self, q: &SVector<T, N>) -> SVector<T, N> {
         Self::gravity_with(&self.constants(), q)
+    }
+
+    /// `C(q, q̇) q̇ + G(q)`; see [`Model::nonlinear_effects_with`].
+    fn nonlinear_effects<T: Scalar>(&self, q: &SVector<T, N>, qd: &SVector<T, N>) -> SVector<T, N> {
+        Self::nonlinear_effects_with(&self.constants(), q, qd)
     }
 
     /// Christoffel symbols; see [`Model::christoffel_with`].
@@ -254,6 +271,21 @@ impl<M: Model<N>, T: Scalar, const N: usize> Prepared<M, T, N> {
     /// `G(q)`; see [`Model::gravity_with`].
     pub fn gravity(&self, q: &SVector<T, N>) -> SVector<T, N> {
         M::gravity_with(&self.constants, q)
+    }
+
+    /// `C(q, q̇) q̇ + G(q)`; see [`Model::nonlinear_effects_with`].
+    pub fn nonlinear_effects(&self, q: &SVector<T, N>, qd: &SVector<T, N>) -> SVector<T, N> {
+        M::nonlinear_effects_with(&self.constants, q, qd)
+    }
+
+    /// Joint forces `τ = M(q) q̈ + C(q, q̇) q̇ + G(q)` for a desired motion (computed torque).
+    pub fn inverse_dynamics(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        qdd: &SVector<T, N>,
+    ) -> SVector<T, N> {
+        self.mass_matrix(q) * qdd + self.nonlinear_effects(q, qd)
     }
 
     /// Christoffel symbols; see [`Model::christoffel_with`].

@@ -27,11 +27,35 @@ use crate::schedule::{ConstTable, Instr, Level, OpCount, Operand, Scheduler, Ter
 use crate::sym::print::Names;
 use crate::sym::{Poly, Rational};
 
+/// Which derivation a generated function's code comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Form {
+    /// The expanded Lagrangian closed form (eqs. 3.48, 3.57–3.60, 3.58).
+    Lagrangian,
+    /// The symbolic composite-rigid-body recursion.
+    CompositeRigidBody,
+    /// The symbolic Newton–Euler recursion.
+    NewtonEuler,
+}
+
+impl Form {
+    /// How the rendered equations name it.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Form::Lagrangian => "Lagrangian closed form",
+            Form::CompositeRigidBody => "composite-rigid-body recursion",
+            Form::NewtonEuler => "Newton-Euler recursion",
+        }
+    }
+}
+
 /// Operation counts per generated function, reported in the rendered equations.
 #[derive(Clone, Debug, Default)]
 pub struct Report {
     /// `(function, counts)` in emission order.
     pub functions: Vec<(&'static str, OpCount)>,
+    /// For the functions with two candidate derivations, the one emitted (the cheaper).
+    pub forms: Vec<(&'static str, Form)>,
     /// Number of constant slots.
     pub constants: usize,
 }
@@ -513,6 +537,117 @@ fn classification_text(
     t
 }
 
+/// `M(q)` from `m` (full, symmetric): each symmetric entry computed once.
+fn mass_matrix_program(
+    ctx: &Ctx<'_>,
+    sym: &crate::sym::Sym,
+    consts: &mut ConstTable,
+    m: &[Vec<Poly>],
+) -> (TokenStream, OpCount) {
+    let n = m.len();
+    let nn = u(n);
+    let mut s = Scheduler::new(sym, Level::State, consts);
+    let mut entries = Vec::new();
+    for (j, row) in m.iter().enumerate() {
+        for (k, p) in row.iter().enumerate().skip(j) {
+            if p.is_zero() {
+                continue;
+            }
+            let op = s.value(p);
+            entries.push((j, k, op));
+            if j != k {
+                entries.push((k, j, op));
+            }
+        }
+    }
+    let ops = s.op_count();
+    let code = ctx.instrs(&s.instrs);
+    let assign = matrix_assignments(ctx, &entries);
+    (
+        quote! {
+            #code
+            let mut __wip_out = ::wip_runtime::__private::nalgebra::SMatrix::<T, #nn, #nn>::zeros();
+            #assign
+            __wip_out
+        },
+        ops,
+    )
+}
+
+/// `C(q, q̇) q̇ + G(q)` in one program: from the Newton–Euler recursion, or from the Christoffel
+/// symbols (weighted by `(2 − δ_ij) q̇_i q̇_j`) plus the gravity polynomials, sharing what the two
+/// have in common.
+fn nonlinear_effects_program(
+    ctx: &Ctx<'_>,
+    sym: &crate::sym::Sym,
+    consts: &mut ConstTable,
+    d: &Derived,
+    newton_euler: bool,
+) -> (TokenStream, OpCount) {
+    let n = d.n;
+    let nn = u(n);
+    let mut s = Scheduler::new(sym, Level::State, consts);
+    let mut sums: Vec<Vec<TokenStream>> = vec![Vec::new(); n];
+    let mut extra = OpCount::default();
+    let mut weights = TokenStream::new();
+    if newton_euler {
+        for (k, p) in d.recursive.nonlinear_effects.iter().enumerate() {
+            if !p.is_zero() {
+                let v = ctx.operand(s.value(p));
+                sums[k].push(v);
+            }
+        }
+    } else {
+        let symbols = schedule_christoffel(&mut s, d);
+        let mut have = vec![vec![false; n]; n];
+        for &(i, j, k, op) in &symbols {
+            let w = format_ident!("__wip_w{}_{}", i, j);
+            if !have[i][j] {
+                have[i][j] = true;
+                let (li, lj) = (u(i), u(j));
+                weights.extend(if i == j {
+                    quote!(let #w = __wip_qd[#li] * __wip_qd[#li];)
+                } else {
+                    quote!(let #w = (__wip_qd[#li] + __wip_qd[#li]) * __wip_qd[#lj];)
+                });
+                extra.mul += 1;
+                extra.add += usize::from(i != j);
+            }
+            let v = ctx.operand(op);
+            sums[k].push(quote!(#v * #w));
+            extra.mul += 1;
+        }
+        for (k, p) in d.gravity.iter().enumerate() {
+            if !p.is_zero() {
+                let v = ctx.operand(s.value(p));
+                sums[k].push(v);
+            }
+        }
+    }
+    let mut ops = s.op_count();
+    ops += extra;
+    let code = ctx.instrs(&s.instrs);
+    let mut assign = TokenStream::new();
+    for (k, terms) in sums.iter().enumerate() {
+        if terms.is_empty() {
+            continue;
+        }
+        ops.add += terms.len() - 1;
+        let k = u(k);
+        assign.extend(quote!(__wip_out[#k] = #(#terms)+*;));
+    }
+    (
+        quote! {
+            #code
+            #weights
+            let mut __wip_out = ::wip_runtime::__private::nalgebra::SVector::<T, #nn>::zeros();
+            #assign
+            __wip_out
+        },
+        ops,
+    )
+}
+
 /// Schedules the Christoffel symbols c_ijk (i ≤ j) into `s`, returning their operands.
 fn schedule_christoffel(s: &mut Scheduler<'_>, d: &Derived) -> Vec<(usize, usize, usize, Operand)> {
     let n = d.n;
@@ -541,32 +676,35 @@ pub fn emit(model: &Model, d: &Derived) -> (TokenStream, Report) {
     let mut report = Report::default();
     let sym = &d.sym;
 
-    // mass_matrix_with: each symmetric entry once.
+    // mass_matrix_with: the cheaper of the Lagrangian (eq. 3.48) and composite-rigid-body forms.
     let mass_body = {
-        let mut s = Scheduler::new(sym, Level::State, &mut consts);
-        let mut entries = Vec::new();
-        for j in 0..n {
-            for k in j..n {
-                let p = &d.mass_matrix[j][k];
-                if p.is_zero() {
-                    continue;
-                }
-                let op = s.value(p);
-                entries.push((j, k, op));
-                if j != k {
-                    entries.push((k, j, op));
-                }
-            }
-        }
-        report.functions.push(("mass_matrix", s.op_count()));
-        let code = ctx.instrs(&s.instrs);
-        let assign = matrix_assignments(&ctx, &entries);
-        quote! {
-            #code
-            let mut __wip_out = ::wip_runtime::__private::nalgebra::SMatrix::<T, #nn, #nn>::zeros();
-            #assign
-            __wip_out
-        }
+        let lagrangian = mass_matrix_program(&ctx, sym, &mut consts.clone(), &d.mass_matrix).1;
+        let recursive =
+            mass_matrix_program(&ctx, sym, &mut consts.clone(), &d.recursive.mass_matrix).1;
+        let (m, form) = if recursive.cost() < lagrangian.cost() {
+            (&d.recursive.mass_matrix, Form::CompositeRigidBody)
+        } else {
+            (&d.mass_matrix, Form::Lagrangian)
+        };
+        let (code, ops) = mass_matrix_program(&ctx, sym, &mut consts, m);
+        report.functions.push(("mass_matrix", ops));
+        report.forms.push(("mass_matrix", form));
+        code
+    };
+
+    // nonlinear_effects_with: C q̇ + G, the cheaper of the Christoffel form plus ∂P/∂q and the
+    // Newton–Euler recursion.
+    let nonlinear_body = {
+        let lagrangian = nonlinear_effects_program(&ctx, sym, &mut consts.clone(), d, false).1;
+        let recursive = nonlinear_effects_program(&ctx, sym, &mut consts.clone(), d, true).1;
+        let newton_euler = recursive.cost() < lagrangian.cost();
+        let (code, ops) = nonlinear_effects_program(&ctx, sym, &mut consts, d, newton_euler);
+        report.functions.push(("nonlinear_effects", ops));
+        report.forms.push((
+            "nonlinear_effects",
+            if newton_euler { Form::NewtonEuler } else { Form::Lagrangian },
+        ));
+        code
     };
 
     // christoffel_with
@@ -837,6 +975,14 @@ pub fn emit(model: &Model, d: &Derived) -> (TokenStream, Report) {
                     #mass_body
                 }
 
+                fn nonlinear_effects_with<T: ::wip_runtime::Scalar>(
+                    __wip_k: &[T; #k_len_lit],
+                    __wip_q: &::wip_runtime::__private::nalgebra::SVector<T, #nn>,
+                    __wip_qd: &::wip_runtime::__private::nalgebra::SVector<T, #nn>,
+                ) -> ::wip_runtime::__private::nalgebra::SVector<T, #nn> {
+                    #nonlinear_body
+                }
+
                 fn coriolis_matrix_with<T: ::wip_runtime::Scalar>(
                     __wip_k: &[T; #k_len_lit],
                     __wip_q: &::wip_runtime::__private::nalgebra::SVector<T, #nn>,
@@ -1009,16 +1155,49 @@ fn equations(model: &Model, d: &Derived, report: &Report) -> (String, String) {
         line(format!("G[{}]", k + 1), format!("G_{{{}}}", k + 1), &d.gravity[k]);
     }
     line("P".into(), "P".into(), &d.potential_energy);
-    for (i, v) in sym.vars().iter().enumerate() {
-        line(format!("v{i}"), format!("v_{{{i}}}"), &v.def);
+    // Only the intermediates these equations use: the recursive forms' own intermediates live in
+    // the same context but are not part of the closed forms printed here.
+    let mut printed: Vec<&Poly> = Vec::new();
+    for j in 0..n {
+        printed.extend(&d.mass_matrix[j][j..]);
+    }
+    printed.extend(&d.coriolis_vector);
+    printed.extend(&d.gravity);
+    printed.push(&d.potential_energy);
+    for i in used_intermediates(sym, &printed) {
+        line(format!("v{i}"), format!("v_{{{i}}}"), &sym.vars()[i].def);
     }
     latex.push_str("\\end{aligned}\n");
     text.push_str(&format!("constants: {}\n", report.constants));
     for (f, c) in &report.functions {
+        let form = match report.forms.iter().find(|(g, _)| g == f) {
+            Some((_, form)) => format!(" ({})", form.describe()),
+            None => String::new(),
+        };
         text.push_str(&format!(
-            "{f}: {} mul, {} add, {} div, {} sin_cos\n",
+            "{f}{form}: {} mul, {} add, {} div, {} sin_cos\n",
             c.mul, c.add, c.div, c.trig
         ));
     }
     (text, latex)
+}
+
+/// Indices of the intermediates `polys` depend on, directly or through other intermediates, in
+/// definition order.
+fn used_intermediates(sym: &crate::sym::Sym, polys: &[&Poly]) -> Vec<usize> {
+    let mut used = vec![false; sym.vars().len()];
+    let mut stack: Vec<&Poly> = polys.to_vec();
+    while let Some(p) = stack.pop() {
+        for (m, _) in p.terms() {
+            for &(a, _) in m.iter() {
+                if let crate::sym::Atom::Var(v) = sym.atom(a).atom {
+                    if !used[v as usize] {
+                        used[v as usize] = true;
+                        stack.push(&sym.vars()[v as usize].def);
+                    }
+                }
+            }
+        }
+    }
+    (0..used.len()).filter(|&i| used[i]).collect()
 }

@@ -85,7 +85,7 @@ pub enum Instr {
 }
 
 /// The parameter-only coefficients the state-level programs refer to, by slot.
-#[derive(Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct ConstTable {
     polys: Vec<Poly>,
     index: HashMap<Poly, usize>,
@@ -154,6 +154,15 @@ pub struct OpCount {
     pub div: usize,
     /// `sin_cos` calls (each one sine and one cosine of the same angle).
     pub trig: usize,
+}
+
+impl OpCount {
+    /// A single figure of merit for choosing between two programs for the same function:
+    /// a division costs about four multiplications and a `sin_cos` about twenty on current
+    /// CPUs; additions and multiplications count alike.
+    pub fn cost(&self) -> usize {
+        self.mul + self.add + 4 * self.div + 20 * self.trig
+    }
 }
 
 impl core::ops::AddAssign for OpCount {

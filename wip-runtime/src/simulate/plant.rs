@@ -247,8 +247,7 @@ impl<M: Model<N>, B: InputMap<N, NU>, const N: usize, const NU: usize> Plant<N, 
         check_finite("qd", v)?;
         check_finite("u", u)?;
         check_finite("d", d)?;
-        let rhs =
-            self.input.input_matrix(q) * u + d - cache.coriolis_vector(q, v) - cache.gravity(q);
+        let rhs = self.input.input_matrix(q) * u + d - cache.nonlinear_effects(q, v);
         let cholesky = cache.mass_matrix(q).cholesky().ok_or(Error::SingularMassMatrix)?;
         let qdd = cholesky.solve(&rhs);
         check_finite("qdd", &qdd)?;

@@ -14,6 +14,7 @@ pub mod gravity;
 pub mod inertia;
 pub mod kinematics;
 pub mod mass_matrix;
+pub mod recursive;
 pub mod regressor;
 
 use crate::model::Model;
@@ -62,6 +63,9 @@ pub struct Derived {
     /// The linear-in-parameters form, for models derived fully expanded (see [`derive`]) and
     /// within [`REGRESSOR_TERM_BUDGET`].
     pub regressor: Option<regressor::Regressor>,
+    /// M and C q̇ + G by the symbolic composite-rigid-body and Newton–Euler recursions, every
+    /// intermediate shared; the emitter keeps whichever form is cheaper.
+    pub recursive: recursive::Recursive,
 }
 
 /// Largest regressor (terms over all coefficients) that is emitted; long fully symbolic chains
@@ -103,7 +107,7 @@ pub fn derive(model: &Model) -> Result<Derived, constraints::ConstraintError> {
 }
 
 /// A link's 4×4 pseudo-inertia, row-major.
-type PseudoInertia = [[Poly; 4]; 4];
+pub(crate) type PseudoInertia = [[Poly; 4]; 4];
 
 /// Every link's pseudo-inertia J_i and the kinematics T_i^0, ∂T_i^0/∂q.
 fn inertias_and_kinematics(
@@ -151,6 +155,20 @@ pub fn derive_with(model: &Model, mut sym: Sym) -> Result<Derived, constraints::
         &gravity,
         &input_matrix,
     )?;
+    // Each recursion step is kept as its own intermediates (inline limit 1): that is what makes
+    // the recursion linear in the chain's length instead of expanding into the Lagrangian form.
+    let inline_limit = sym.inline_limit;
+    sym.inline_limit = 1;
+    let recursive = recursive::recursive(
+        &mut sym,
+        model,
+        &kin,
+        &frame_arguments,
+        &pseudo_inertias,
+        &gravity_vector,
+        n,
+    );
+    sym.inline_limit = inline_limit;
     let link_names: Vec<String> = model.links.iter().map(|l| l.name.to_string()).collect();
     // Models large enough to need shared intermediates (long fully symbolic chains) would pay
     // for the regressor with a second, equally large derivation; they go without it.
@@ -186,5 +204,6 @@ pub fn derive_with(model: &Model, mut sym: Sym) -> Result<Derived, constraints::
         input_matrix,
         constrained,
         regressor,
+        recursive,
     })
 }

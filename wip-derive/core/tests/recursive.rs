@@ -1,0 +1,93 @@
+//! The recursive forms (composite rigid bodies, Newton–Euler) against the Lagrangian ones (trace
+//! formula 3.48, Christoffel symbols 3.57/3.60, G = ∂P/∂q) for every model the `models` crate
+//! ships: two independent derivations of the same quantities, evaluated at seeded random
+//! parameters and states.
+
+use wip_derive_core::check::from_derive_input;
+use wip_derive_core::dynamics::derive;
+use wip_derive_core::sym::eval::Env;
+
+/// Seeded xorshift64*, uniform in [lo, hi).
+struct Rng(u64);
+
+impl Rng {
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        let x = self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11;
+        lo + (hi - lo) * (x as f64 / (1u64 << 53) as f64)
+    }
+}
+
+fn models() -> Vec<syn::DeriveInput> {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/src");
+    let mut paths: Vec<_> = std::fs::read_dir(dir)
+        .expect("models/src exists")
+        .map(|e| e.expect("readable entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "rs"))
+        .collect();
+    paths.sort();
+    let mut out = Vec::new();
+    for path in paths {
+        let source = std::fs::read_to_string(&path).expect("readable model source");
+        let file = syn::parse_file(&source).expect("model source parses");
+        for item in file.items {
+            if let syn::Item::Struct(s) = item {
+                if s.attrs.iter().any(|a| a.path().is_ident("model")) {
+                    out.push(syn::parse2(quote::ToTokens::to_token_stream(&s)).expect("struct"));
+                }
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn recursive_forms_equal_the_lagrangian_ones_for_every_model() {
+    let inputs = models();
+    assert!(inputs.len() >= 12, "found only {} models", inputs.len());
+    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    for input in &inputs {
+        let model = from_derive_input(input).unwrap_or_else(|_| panic!("{} checks", input.ident));
+        let d = derive(&model).unwrap_or_else(|_| panic!("{} derives", input.ident));
+        let n = d.n;
+        for _ in 0..3 {
+            // Positive values keep masses and radii away from zero (divisions by r).
+            let params: Vec<f64> =
+                (0..model.parameters.len()).map(|_| rng.uniform(0.2, 2.0)).collect();
+            let q: Vec<f64> = (0..n).map(|_| rng.uniform(-3.0, 3.0)).collect();
+            let qd: Vec<f64> = (0..n).map(|_| rng.uniform(-2.0, 2.0)).collect();
+            let env = Env { params: &params, q: &q, qd: &qd };
+            let mut scale = 1.0f64;
+            let mut worst = 0.0f64;
+            for j in 0..n {
+                for k in 0..n {
+                    let lag = d.sym.eval(&d.mass_matrix[j][k], &env);
+                    let rec = d.sym.eval(&d.recursive.mass_matrix[j][k], &env);
+                    scale = scale.max(lag.abs());
+                    worst = worst.max((lag - rec).abs());
+                }
+            }
+            assert!(
+                worst <= 1e-11 * scale,
+                "{}: composite-rigid-body M differs from eq. 3.48 by {worst:e} (scale {scale:e})",
+                input.ident
+            );
+            let mut scale = 1.0f64;
+            let mut worst = 0.0f64;
+            for k in 0..n {
+                let lag = d.sym.eval(&d.coriolis_vector[k], &env) + d.sym.eval(&d.gravity[k], &env);
+                let rec = d.sym.eval(&d.recursive.nonlinear_effects[k], &env);
+                scale = scale.max(lag.abs());
+                worst = worst.max((lag - rec).abs());
+            }
+            assert!(
+                worst <= 1e-11 * scale,
+                "{}: Newton–Euler C q̇ + G differs from eqs. 3.60 and 3.58 by {worst:e} \
+                 (scale {scale:e})",
+                input.ident
+            );
+        }
+    }
+}
