@@ -200,11 +200,11 @@ fn bench_reduced(c: &mut Criterion, full: &wip_models::FullWip) {
     });
     per_call(&mut g, "reduced_coriolis_gravity", &states, |(q, qd)| {
         let nu = qd.fixed_rows::<3>(0).into_owned();
-        <wip_models::FullWip as Constrained<6, 3, 3, 4>>::reduced_coriolis_vector_with(
+        <wip_models::FullWip as Constrained<6, 3, 3, 4>>::reduced_nonlinear_effects_with(
             black_box(&k),
             q,
             &nu,
-        ) + <wip_models::FullWip as Constrained<6, 3, 3, 4>>::reduced_gravity_with(black_box(&k), q)
+        )
     });
     let hand = wip_tests::hand::HandFullWip::new(full);
     per_call(&mut g, HAND_REDUCED_MASS, &states, |(q, _)| black_box(&hand).reduced_mass_matrix(q));

@@ -216,7 +216,7 @@ pub fn assert_agrees<M: Model<N>, const N: usize>(model: &M, samples: usize, see
     }
 }
 
-/// A S = 0, M̄ = SᵀMS, C̄ν = Sᵀ(M Ṡ ν + C(q, Sν) S ν), Ḡ = SᵀG, B̄ = SᵀB, Ṡ by finite
+/// A S = 0, M̄ = SᵀMS, C̄ν = Sᵀ(M Ṡ ν + C(q, Sν) S ν), Ḡ = SᵀG, the one-call C̄ν + Ḡ, B̄ = SᵀB, Ṡ by finite
 /// differences, and d/dt M̄ − 2C̄ skew-symmetric.
 pub fn check_reduced<M, const N: usize, const NV: usize, const NC: usize, const NU: usize>(
     model: &M,
@@ -264,6 +264,13 @@ pub fn check_reduced<M, const N: usize, const NV: usize, const NC: usize, const 
         );
         let gb = model.reduced_gravity(&q);
         assert!(max_abs(&(gb - s.transpose() * model.gravity(&q))) < 1e-12 * max_abs(&gb).max(1.0));
+        let nb = model.reduced_nonlinear_effects(&q, &nu);
+        let want = s.transpose() * (m * sdot * nu + model.nonlinear_effects(&q, &qd));
+        assert!(
+            max_abs(&(nb - want)) < 1e-11 * max_abs(&want).max(1.0),
+            "{}: C̄ν + Ḡ ≠ Sᵀ(MṠν + C q̇ + G)",
+            M::NAME
+        );
         let bb = model.reduced_input_matrix(&q);
         assert!(
             max_abs(&(bb - s.transpose() * model.input_matrix(&q))) < 1e-12 * max_abs(&bb).max(1.0)

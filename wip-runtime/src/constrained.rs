@@ -74,6 +74,15 @@ pub trait Constrained<const N: usize, const NV: usize, const NC: usize, const NU
     /// Ḡ(q) = SᵀG.
     fn reduced_gravity_with<T: Scalar>(k: &Self::Constants<T>, q: &SVector<T, N>)
         -> SVector<T, NV>;
+    /// `C̄(q, ν) ν + Ḡ(q)` in one call (the derive macro computes the two in one program, sharing
+    /// their sines and cosines); the default adds the two functions.
+    fn reduced_nonlinear_effects_with<T: Scalar>(
+        k: &Self::Constants<T>,
+        q: &SVector<T, N>,
+        nu: &SVector<T, NV>,
+    ) -> SVector<T, NV> {
+        Self::reduced_coriolis_vector_with(k, q, nu) + Self::reduced_gravity_with(k, q)
+    }
     /// B̄(q) = SᵀB, NV × NU.
     fn reduced_input_matrix_with<T: Scalar>(
         k: &Self::Constants<T>,
@@ -119,6 +128,14 @@ pub trait Constrained<const N: usize, const NV: usize, const NC: usize, const NU
     /// Ḡ(q); see [`Constrained::reduced_gravity_with`].
     fn reduced_gravity<T: Scalar>(&self, q: &SVector<T, N>) -> SVector<T, NV> {
         Self::reduced_gravity_with(&self.constants(), q)
+    }
+    /// C̄ν + Ḡ; see [`Constrained::reduced_nonlinear_effects_with`].
+    fn reduced_nonlinear_effects<T: Scalar>(
+        &self,
+        q: &SVector<T, N>,
+        nu: &SVector<T, NV>,
+    ) -> SVector<T, NV> {
+        Self::reduced_nonlinear_effects_with(&self.constants(), q, nu)
     }
     /// B̄(q); see [`Constrained::reduced_input_matrix_with`].
     fn reduced_input_matrix<T: Scalar>(&self, q: &SVector<T, N>) -> SMatrix<T, NV, NU> {

@@ -82,9 +82,8 @@ where
         check_finite("nu", v)?;
         check_finite("u", u)?;
         check_finite("d", d)?;
-        let rhs = M::reduced_input_matrix_with(k, q) * u + d
-            - M::reduced_coriolis_vector_with(k, q, v)
-            - M::reduced_gravity_with(k, q);
+        let rhs =
+            M::reduced_input_matrix_with(k, q) * u + d - M::reduced_nonlinear_effects_with(k, q, v);
         let chol = M::reduced_mass_matrix_with(k, q).cholesky().ok_or(Error::SingularMassMatrix)?;
         let nud = chol.solve(&rhs);
         check_finite("nu_dot", &nud)?;

@@ -248,6 +248,52 @@ fn matrix_body(
     )
 }
 
+/// The body of a function returning `Σ_t parts[t]` as a vector: every part scheduled into one
+/// program, so their sines, cosines and monomials are computed once.
+fn vector_sum_body(
+    ctx: &Ctx<'_>,
+    sym: &crate::sym::Sym,
+    consts: &mut ConstTable,
+    parts: &[&[Poly]],
+    nu_from: Option<usize>,
+) -> (TokenStream, OpCount) {
+    let rows = parts.first().map_or(0, |p| p.len());
+    let mut s = Scheduler::new(sym, Level::State, consts);
+    if let Some(n) = nu_from {
+        s = s.with_independent_velocities(n);
+    }
+    let mut sums: Vec<Vec<TokenStream>> = vec![Vec::new(); rows];
+    for part in parts {
+        for (k, p) in part.iter().enumerate() {
+            if !p.is_zero() {
+                let v = ctx.operand(s.value(p));
+                sums[k].push(v);
+            }
+        }
+    }
+    let mut ops = s.op_count();
+    let code = ctx.instrs(&s.instrs);
+    let mut assign = TokenStream::new();
+    for (k, terms) in sums.iter().enumerate() {
+        if terms.is_empty() {
+            continue;
+        }
+        ops.add += terms.len() - 1;
+        let k = u(k);
+        assign.extend(quote!(__wip_out[#k] = #(#terms)+*;));
+    }
+    let r = u(rows);
+    (
+        quote! {
+            #code
+            let mut __wip_out = ::wip_runtime::__private::nalgebra::SVector::<T, #r>::zeros();
+            #assign
+            __wip_out
+        },
+        ops,
+    )
+}
+
 fn column(v: &[Poly]) -> Vec<Vec<Poly>> {
     v.iter().map(|p| vec![p.clone()]).collect()
 }
@@ -311,6 +357,14 @@ fn emit_constrained(
         f("reduced_coriolis_vector", &column(&c.reduced_coriolis_vector), 1, true, report);
     let gb_body = f("reduced_gravity", &column(&c.reduced_gravity), 1, false, report);
     let bb_body = f("reduced_input_matrix", &c.reduced_input_matrix, nu_count, false, report);
+    let (nb_body, ops) = vector_sum_body(
+        ctx,
+        sym,
+        consts,
+        &[&c.reduced_coriolis_vector, &c.reduced_gravity],
+        Some(n),
+    );
+    report.functions.push(("reduced_nonlinear_effects", ops));
     text = classification_text(model, d, c);
     let (hol, nonhol, dim) = (u(c.holonomic), u(c.nonholonomic), u(c.closure_dimension));
     let classification = text.clone();
@@ -342,6 +396,7 @@ fn emit_constrained(
                 let __wip_m: ::wip_runtime::__private::nalgebra::SMatrix<T, #kl, 1> = { #gb_body };
                 __wip_m.column(0).into_owned()
             }
+            fn reduced_nonlinear_effects_with<T: ::wip_runtime::Scalar>(__wip_k: #k_ty, __wip_q: #qv, __wip_nu: #nuv) -> #t_v { #nb_body }
             fn reduced_input_matrix_with<T: ::wip_runtime::Scalar>(__wip_k: #k_ty, __wip_q: #qv) -> #t_b { #bb_body }
         }
     });
