@@ -10,6 +10,7 @@ pub mod cart_pole;
 pub mod cli;
 pub mod double_pendulum_wip;
 pub mod full_wip;
+pub mod identify;
 pub mod incline_wip;
 pub mod mobile_manipulator;
 pub mod mobile_platform;
