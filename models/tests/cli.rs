@@ -262,6 +262,90 @@ fn parameters_come_from_files_then_the_command_line() {
     assert!((energy(&["--params", "p.toml", "--param", "m=3"]) - e(3.0, 2.0)).abs() < 1e-12);
 }
 
+/// The rows of the `wip identify` table: base parameter name, then the numeric columns (true,
+/// estimate, error, relative error or NaN for `–`, standard error, |error|/se).
+fn identify_table(out: &str) -> Vec<(String, Vec<f64>)> {
+    out.lines()
+        .skip_while(|l| !l.starts_with("base parameter"))
+        .skip(1)
+        .take_while(|l| !l.trim().is_empty())
+        .map(|l| {
+            let fields: Vec<&str> = l.split_whitespace().collect();
+            let numbers = fields[fields.len() - 6..]
+                .iter()
+                .map(|x| if *x == "–" { f64::NAN } else { x.parse().unwrap() })
+                .collect();
+            (fields[0].to_string(), numbers)
+        })
+        .collect()
+}
+
+/// `wip identify` runs with no options, prints one row per base parameter, each estimate within
+/// 4 standard errors of the truth; without noise the relative errors are below 1e-8 (and
+/// zero-valued parameters come out within 1e-10).
+#[test]
+fn identify_prints_the_base_parameters_against_the_truth() {
+    let o = wip(&["identify"]);
+    let out = stdout(&o);
+    assert!(o.status.success(), "{out}\n{}", stderr(&o));
+    for needle in ["1000 samples", "2000 equations in 6 base parameters", "condition number"] {
+        assert!(out.contains(needle), "`{needle}` in\n{out}");
+    }
+    let rows = identify_table(&out);
+    let names: Vec<&str> = rows.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "platform.m",
+            "wheels.mc_x",
+            "wheels.mc_z",
+            "pendulum.mc_x",
+            "pendulum.mc_z",
+            "pendulum.I_yy"
+        ],
+        "{out}"
+    );
+    for (name, numbers) in &rows {
+        assert!(numbers[5] < 4.0, "{name}: {numbers:?}");
+    }
+
+    let o = wip(&["identify", "--noise", "0", "--acceleration-noise", "0", "--samples", "200"]);
+    let out = stdout(&o);
+    assert!(o.status.success(), "{out}\n{}", stderr(&o));
+    for (name, numbers) in identify_table(&out) {
+        let relative = numbers[3];
+        if relative.is_nan() {
+            assert!(numbers[2].abs() < 1e-10, "{name}: {numbers:?}");
+        } else {
+            assert!(relative < 1e-8, "{name}: {numbers:?}");
+        }
+    }
+}
+
+#[test]
+fn identify_rejects_bad_settings() {
+    assert_rejected(&["identify", "--noise", "-1"], &["--noise: must be at least 0, got -1"]);
+    assert_rejected(&["identify", "--acceleration-noise", "nan"], &["`nan` is not finite"]);
+    assert_rejected(&["identify", "--duration", "0"], &["--duration: must be positive"]);
+    assert_rejected(
+        &["identify", "--samples", "3"],
+        &["--samples: `3` is not a whole number from 6"],
+    );
+    assert_rejected(&["identify", "--samples", "many"], &["--samples: `many`"]);
+    assert_rejected(&["identify", "--samples", "-5"], &["--samples: `-5`"]);
+    assert_rejected(&["identify", "--seed", "-1"], &["invalid value '-1' for '--seed <N>'"]);
+    assert_rejected(
+        &["identify", "--excitation", "0", "--duration", "1"],
+        &["does not excite every base parameter", "raise the excitation"],
+    );
+    // A run that cannot be completed is a failure, not bad input: exit status 1.
+    assert_fails(
+        &wip(&["identify", "--excitation", "20", "--duration", "2"]),
+        1,
+        &["fell over at t = ", "lower it (`--excitation 20`)"],
+    );
+}
+
 // ---------------------------------------------------------------------------------------------
 // Bad input: exit status 2 and a message that says what is wrong.
 

@@ -1,4 +1,4 @@
-//! The `wip` command: the demo, `list`, `simulate`, `equations` and `verify`.
+//! The `wip` command: the demo, `list`, `simulate`, `equations`, `verify` and `identify`.
 //!
 //! Exit status: 0 on success, 1 when a run ends early (the robot falls, the state diverges, the
 //! integrator fails) or an output cannot be written, 2 for bad input (unknown names, malformed
@@ -7,6 +7,7 @@
 pub mod agreement;
 pub mod demo;
 pub mod error;
+pub mod identify;
 pub mod output;
 pub mod params;
 pub mod progress;
@@ -30,7 +31,7 @@ use self::registry::{find, Entry, Report, Request, MODELS};
 use self::scenario::{ControllerKind, IntegratorKind, Push, Settings};
 
 /// Closed-form multibody dynamics of wheeled inverted pendulums and their relatives: simulate,
-/// print the derived equations, verify them.
+/// print the derived equations, verify them, identify their parameters.
 ///
 /// Without a subcommand, runs the demo: the full WIP balancing from a 10° tilt under LQR, an
 /// unforced energy and constraint check, and the verification status.
@@ -61,6 +62,9 @@ pub enum Command {
     /// The chapter verification report, then every model's generated dynamics against the
     /// numerical reference (CRBA for M, RNEA for C q̇ + G).
     Verify(VerifyArgs),
+    /// Identify the planar WIP's base parameters by least squares from a simulated, noisy
+    /// experiment (LQR balancing plus a multisine torque), and compare them with the truth.
+    Identify(IdentifyArgs),
 }
 
 /// `wip simulate`.
@@ -137,6 +141,30 @@ pub struct VerifyArgs {
     pub samples: usize,
 }
 
+/// `wip identify`.
+#[derive(Debug, Args)]
+pub struct IdentifyArgs {
+    /// Length of the experiment, s.
+    #[arg(long, value_name = "T", default_value = "10", value_parser = positive("--duration"), allow_hyphen_values = true)]
+    pub duration: f64,
+    /// Number of samples (q, q̇, q̈, u), evenly spaced over the run; two equations each
+    /// (6 to 1000000).
+    #[arg(long, value_name = "K", default_value = "1000", value_parser = sample_count, allow_hyphen_values = true)]
+    pub samples: usize,
+    /// Standard deviation of the noise on the measured wheel torque u, N·m.
+    #[arg(long, value_name = "SIGMA", default_value = "0.02", value_parser = non_negative("--noise"), allow_hyphen_values = true)]
+    pub noise: f64,
+    /// Standard deviation of the noise on each measured acceleration (ẍ in m/s², α̈ in rad/s²).
+    #[arg(long, value_name = "SIGMA", default_value = "0.01", value_parser = non_negative("--acceleration-noise"), allow_hyphen_values = true)]
+    pub acceleration_noise: f64,
+    /// RMS of the multisine added to the balancing torque, N·m.
+    #[arg(long, value_name = "RMS", default_value = "1", value_parser = non_negative("--excitation"), allow_hyphen_values = true)]
+    pub excitation: f64,
+    /// Seed of the measurement noise.
+    #[arg(long, value_name = "N", default_value = "1", allow_hyphen_values = true)]
+    pub seed: u64,
+}
+
 /// A comma-separated list of numbers, as one option value.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Numbers(pub Vec<f64>);
@@ -163,6 +191,30 @@ fn positive(
         } else {
             Err(format!("{option}: must be positive, got {x}"))
         }
+    }
+}
+
+fn non_negative(
+    option: &'static str,
+) -> impl Fn(&str) -> Result<f64, String> + Clone + Send + Sync + 'static {
+    move |text| {
+        let x = parse_number(option, text)?;
+        if x >= 0.0 {
+            Ok(x)
+        } else {
+            Err(format!("{option}: must be at least 0, got {x}"))
+        }
+    }
+}
+
+fn sample_count(text: &str) -> Result<usize, String> {
+    let (least, most) = (crate::identify::BASE_PARAMETERS, crate::identify::MAX_SAMPLES);
+    match text.trim().parse::<usize>() {
+        Ok(k) if (least..=most).contains(&k) => Ok(k),
+        _ => Err(format!(
+            "--samples: `{text}` is not a whole number from {least} (one per base parameter) \
+             to {most}"
+        )),
     }
 }
 
@@ -287,6 +339,10 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Verify(args) => verify(args.samples),
+        Command::Identify(args) => {
+            emit(&identify::run(&args)?);
+            Ok(ExitCode::SUCCESS)
+        }
     }
 }
 
