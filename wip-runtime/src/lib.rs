@@ -28,7 +28,7 @@ pub use model::{
 #[cfg(feature = "std")]
 pub use physical::check_physical;
 pub use physical::{check_pseudo_inertia, PHYSICAL_TOLERANCE};
-pub use regressor::Regressor;
+pub use regressor::{ReducedRegressor, Regressor};
 pub use wip_derive::Model;
 
 /// Re-exported so users can name the matrix types of the API without matching our nalgebra.

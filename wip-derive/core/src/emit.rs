@@ -21,6 +21,7 @@
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote, quote_spanned};
 
+use crate::dynamics::regressor::{BaseParameter, LinearForm, Regressor};
 use crate::dynamics::Derived;
 use crate::model::{ElementaryKind, Model, ScalarType};
 use crate::schedule::{ConstTable, Instr, Level, OpCount, Operand, Scheduler, Term};
@@ -324,7 +325,166 @@ fn emit_constrained(
     (out, text)
 }
 
-/// `impl Regressor`: Y, Φ, the base regressor, and P and the base parameters from the fields.
+/// One linear form's coefficients scheduled into a state-level program: per row `k` and
+/// standard parameter `p`, the operands multiplying each acceleration and velocity, and the rest.
+struct FormOps {
+    m: Vec<Vec<Vec<(usize, Operand)>>>,
+    c: Vec<Vec<Vec<(usize, Operand)>>>,
+    g: Vec<Vec<Option<Operand>>>,
+}
+
+fn schedule_form(s: &mut Scheduler<'_>, f: &LinearForm) -> FormOps {
+    let rows = f.g.len();
+    let np = f.g.first().map_or(0, Vec::len);
+    let mut ops = FormOps {
+        m: vec![vec![Vec::new(); np]; rows],
+        c: vec![vec![Vec::new(); np]; rows],
+        g: vec![vec![None; np]; rows],
+    };
+    for k in 0..rows {
+        for p in 0..np {
+            for j in 0..f.m[k].len() {
+                if !f.m[k][j][p].is_zero() {
+                    ops.m[k][p].push((j, s.value(&f.m[k][j][p])));
+                }
+                if !f.c[k][j][p].is_zero() {
+                    ops.c[k][p].push((j, s.value(&f.c[k][j][p])));
+                }
+            }
+            if !f.g[k][p].is_zero() {
+                ops.g[k][p] = Some(s.value(&f.g[k][p]));
+            }
+        }
+    }
+    ops
+}
+
+/// `{ <program>; let mut __wip_out = zeros(); __wip_out[(k, col)] = Σ m·acc[j] + Σ c·vel[j] + g;
+/// …; __wip_out }` for the standard parameters `columns`, in that order.
+fn form_body(
+    ctx: &Ctx<'_>,
+    code: &TokenStream,
+    ops: &FormOps,
+    (acc, vel): (TokenStream, TokenStream),
+    columns: &[usize],
+) -> TokenStream {
+    let rows = ops.g.len();
+    let mut assign = TokenStream::new();
+    for k in 0..rows {
+        for (col, &p) in columns.iter().enumerate() {
+            let mut terms = Vec::new();
+            for &(j, op) in &ops.m[k][p] {
+                let (v, j) = (ctx.operand(op), u(j));
+                terms.push(quote!(#v * #acc[#j]));
+            }
+            for &(j, op) in &ops.c[k][p] {
+                let (v, j) = (ctx.operand(op), u(j));
+                terms.push(quote!(#v * #vel[#j]));
+            }
+            if let Some(op) = ops.g[k][p] {
+                terms.push(ctx.operand(op));
+            }
+            if terms.is_empty() {
+                continue;
+            }
+            let (kl, cl) = (u(k), u(col));
+            assign.extend(quote!(__wip_out[(#kl, #cl)] = #(#terms)+*;));
+        }
+    }
+    let (rl, cols) = (u(rows), u(columns.len()));
+    quote! {
+        #code
+        let mut __wip_out = ::wip_runtime::__private::nalgebra::SMatrix::<T, #rl, #cols>::zeros();
+        #assign
+        __wip_out
+    }
+}
+
+/// `{ let __wip_p0 = self.<field>; …; <program>; SVector::from_column_slice(&[Σ P_i c_i, …]) }`
+/// for parameter combinations (a standard parameter is the combination `[(p, 1)]`), with each
+/// combination as text, `link.m + (l1)*fore.m`.
+fn parameter_vector(
+    ctx: &Ctx<'_>,
+    sym: &crate::sym::Sym,
+    pconsts: &mut ConstTable,
+    r: &Regressor,
+    names: &Names<'_>,
+    combinations: &[BaseParameter],
+) -> (TokenStream, Vec<String>) {
+    let mut ps = Scheduler::new(sym, Level::Parameter, pconsts);
+    let mut p_ops: Vec<Option<Operand>> = vec![None; r.standard.len()];
+    let mut scheduled = Vec::with_capacity(combinations.len());
+    let mut texts = Vec::with_capacity(combinations.len());
+    for b in combinations {
+        let mut terms = Vec::new();
+        let mut text = Vec::new();
+        for (p, c) in &b.columns {
+            let pop = *p_ops[*p].get_or_insert_with(|| ps.value(&r.standard[*p]));
+            terms.push((pop, ps.value(c)));
+            let ct = sym.to_text(c, names);
+            text.push(if ct == "1" {
+                r.names[*p].clone()
+            } else {
+                format!("({ct})*{}", r.names[*p])
+            });
+        }
+        scheduled.push(terms);
+        texts.push(text.join(" + "));
+    }
+    let code = ctx.instrs(&ps.instrs);
+    let all: Vec<Operand> = scheduled.iter().flatten().flat_map(|&(a, b)| [a, b]).collect();
+    let loads = ctx.field_loads(&ps.instrs, &all);
+    let values = scheduled.iter().map(|terms| {
+        let parts = terms.iter().map(|&(p, c)| match c {
+            Operand::Lit(one) if one == Rational::ONE => ctx.operand(p),
+            _ => {
+                let (p, c) = (ctx.operand(p), ctx.operand(c));
+                quote!(#p * #c)
+            }
+        });
+        quote!(#(#parts)+*)
+    });
+    let len = u(combinations.len());
+    let body = quote! {
+        #loads
+        #code
+        ::wip_runtime::__private::nalgebra::SVector::<T, #len>::from_column_slice(&[#(#values),*])
+    };
+    (body, texts)
+}
+
+/// The regrouping of one linear form in words, for the equations text.
+fn regrouping_text(title: &str, r: &Regressor, f: &LinearForm, base_names: &[String]) -> String {
+    let mut t = format!(
+        "{title}: {} x {} standard, {} base; {}\n",
+        f.g.len(),
+        r.standard.len(),
+        f.base.len(),
+        if f.full_rank() {
+            "full column rank at the random samples".to_string()
+        } else {
+            let cols: Vec<&str> = f.dependent.iter().map(|&p| r.names[p].as_str()).collect();
+            format!(
+                "NOT of full column rank at the random samples: the column(s) of {} depend on \
+                 earlier ones with coefficients that could not be expressed exactly, so they \
+                 are kept as they are",
+                cols.join(", ")
+            )
+        }
+    );
+    if !f.unidentifiable.is_empty() {
+        let zero: Vec<&str> = f.unidentifiable.iter().map(|&p| r.names[p].as_str()).collect();
+        t.push_str(&format!("  unidentifiable (zero column): {}\n", zero.join(", ")));
+    }
+    for (i, b) in base_names.iter().enumerate() {
+        t.push_str(&format!("  b{} = {b}\n", i + 1));
+    }
+    t
+}
+
+/// `impl Regressor`: Y, Φ, the base regressor, and P and the base parameters from the fields;
+/// for constrained models also `impl ReducedRegressor`: Ȳ = SᵀY, the reduced base regressor and
+/// its base parameters. Returns the impls and the regrouping rules in words.
 fn emit_regressor(
     ctx: &Ctx<'_>,
     model: &Model,
@@ -332,132 +492,48 @@ fn emit_regressor(
     consts: &mut ConstTable,
     pconsts: &mut ConstTable,
     report: &mut Report,
-) -> TokenStream {
-    let Some(r) = &d.regressor else { return TokenStream::new() };
+) -> (TokenStream, String) {
+    let Some(r) = &d.regressor else { return (TokenStream::new(), String::new()) };
+    let y = &r.full;
     let n = d.n;
     let np = r.standard.len();
-    let nb = r.base.len();
+    let nb = y.base.len();
     let name = &model.ident;
     let sym = &d.sym;
     let (nn, npl, nbl) = (u(n), u(np), u(nb));
-    // State-level program: every coefficient once, then Y = Σ_j m q̈_j + Σ_j c q̇_j + g.
     let mut s = Scheduler::new(sym, Level::State, consts);
-    let mut ops_m = vec![vec![Vec::new(); np]; n];
-    let mut ops_c = vec![vec![Vec::new(); np]; n];
-    let mut ops_g = vec![vec![None; np]; n];
-    for k in 0..n {
-        for p in 0..np {
-            for j in 0..n {
-                if !r.m[k][j][p].is_zero() {
-                    ops_m[k][p].push((j, s.value(&r.m[k][j][p])));
-                }
-                if !r.c[k][j][p].is_zero() {
-                    ops_c[k][p].push((j, s.value(&r.c[k][j][p])));
-                }
-            }
-            if !r.g[k][p].is_zero() {
-                ops_g[k][p] = Some(s.value(&r.g[k][p]));
-            }
-        }
-    }
+    let ops = schedule_form(&mut s, y);
     report.functions.push(("regressor", s.op_count()));
     let code = ctx.instrs(&s.instrs);
-    let body = |acc: TokenStream, vel: TokenStream, columns: &[usize]| -> TokenStream {
-        let mut assign = TokenStream::new();
-        for k in 0..n {
-            for (col, &p) in columns.iter().enumerate() {
-                let mut terms = Vec::new();
-                for &(j, op) in &ops_m[k][p] {
-                    let (v, j) = (ctx.operand(op), u(j));
-                    terms.push(quote!(#v * #acc[#j]));
-                }
-                for &(j, op) in &ops_c[k][p] {
-                    let (v, j) = (ctx.operand(op), u(j));
-                    terms.push(quote!(#v * #vel[#j]));
-                }
-                if let Some(op) = ops_g[k][p] {
-                    terms.push(ctx.operand(op));
-                }
-                if terms.is_empty() {
-                    continue;
-                }
-                let (kl, cl) = (u(k), u(col));
-                assign.extend(quote!(__wip_out[(#kl, #cl)] = #(#terms)+*;));
-            }
-        }
-        let cols = u(columns.len());
-        quote! {
-            #code
-            let mut __wip_out = ::wip_runtime::__private::nalgebra::SMatrix::<T, #nn, #cols>::zeros();
-            #assign
-            __wip_out
-        }
-    };
     let all: Vec<usize> = (0..np).collect();
-    let reps: Vec<usize> = r.base.iter().map(|b| b.columns[0].0).collect();
-    let y_body = body(quote!(__wip_qdd), quote!(__wip_qd), &all);
-    let phi_body = body(quote!(__wip_qdd_r), quote!(__wip_qd_r), &all);
-    let yb_body = body(quote!(__wip_qdd), quote!(__wip_qd), &reps);
-    // Parameter level: P and the base parameters.
-    let mut sym_base = Vec::with_capacity(nb);
-    let mut ps = Scheduler::new(sym, Level::Parameter, pconsts);
-    let p_ops: Vec<Operand> = r.standard.iter().map(|p| ps.value(p)).collect();
+    let reps: Vec<usize> = y.base.iter().map(|b| b.columns[0].0).collect();
+    let qdd = (quote!(__wip_qdd), quote!(__wip_qd));
+    let y_body = form_body(ctx, &code, &ops, qdd.clone(), &all);
+    let phi_body = form_body(ctx, &code, &ops, (quote!(__wip_qdd_r), quote!(__wip_qd_r)), &all);
+    let yb_body = form_body(ctx, &code, &ops, qdd, &reps);
     let params: Vec<String> = model.parameters.iter().map(|p| p.ident.to_string()).collect();
     let coords: Vec<String> = model.coordinates.iter().map(|c| c.ident.to_string()).collect();
     let names = Names { params: &params, coords: &coords };
-    let mut base_names = Vec::with_capacity(nb);
-    for b in &r.base {
-        let mut terms = Vec::new();
-        let mut text = Vec::new();
-        for (p, c) in &b.columns {
-            let cop = ps.value(c);
-            terms.push((p_ops[*p], cop));
-            let ct = sym.to_text(c, &names);
-            text.push(if ct == "1" {
-                r.names[*p].clone()
-            } else {
-                format!("({ct})*{}", r.names[*p])
-            });
-        }
-        sym_base.push(terms);
-        base_names.push(text.join(" + "));
-    }
-    let pcode = ctx.instrs(&ps.instrs);
-    let mut all_ops: Vec<Operand> = p_ops.clone();
-    for t in &sym_base {
-        for (a, b) in t {
-            all_ops.push(*a);
-            all_ops.push(*b);
-        }
-    }
-    let loads = ctx.field_loads(&ps.instrs, &all_ops);
-    let p_vals = p_ops.iter().map(|&op| ctx.operand(op));
-    let b_vals = sym_base.iter().map(|terms| {
-        let parts = terms.iter().map(|&(p, c)| {
-            let (p, c) = (ctx.operand(p), ctx.operand(c));
-            quote!(#p * #c)
-        });
-        quote!(#(#parts)+*)
-    });
+    let singles: Vec<BaseParameter> =
+        (0..np).map(|p| BaseParameter { columns: vec![(p, Poly::one())] }).collect();
+    let (p_body, _) = parameter_vector(ctx, sym, pconsts, r, &names, &singles);
+    let (b_body, base_names) = parameter_vector(ctx, sym, pconsts, r, &names, &y.base);
+    let mut text = regrouping_text("base parameters of Y", r, y, &base_names);
     let std_names = &r.names;
-    let full_rank = r.full_rank;
+    let full_rank = y.full_rank();
     let k_ty = quote!(&<Self as ::wip_runtime::Model<#nn>>::Constants<T>);
     let qv = quote!(&::wip_runtime::__private::nalgebra::SVector<T, #nn>);
-    quote! {
+    let mut out = quote! {
         #[automatically_derived]
         impl ::wip_runtime::Regressor<#nn, #npl, #nbl> for #name {
             const STANDARD_PARAMETERS: [&'static str; #npl] = [#(#std_names),*];
             const BASE_PARAMETERS: [&'static str; #nbl] = [#(#base_names),*];
             const BASE_FULL_RANK: bool = #full_rank;
             fn standard_parameters<T: ::wip_runtime::Scalar>(&self) -> ::wip_runtime::__private::nalgebra::SVector<T, #npl> {
-                #loads
-                #pcode
-                ::wip_runtime::__private::nalgebra::SVector::<T, #npl>::from_column_slice(&[#(#p_vals),*])
+                #p_body
             }
             fn base_parameters<T: ::wip_runtime::Scalar>(&self) -> ::wip_runtime::__private::nalgebra::SVector<T, #nbl> {
-                #loads
-                #pcode
-                ::wip_runtime::__private::nalgebra::SVector::<T, #nbl>::from_column_slice(&[#(#b_vals),*])
+                #b_body
             }
             fn regressor_with<T: ::wip_runtime::Scalar>(__wip_k: #k_ty, __wip_q: #qv, __wip_qd: #qv, __wip_qdd: #qv)
                 -> ::wip_runtime::__private::nalgebra::SMatrix<T, #nn, #npl> { #y_body }
@@ -466,7 +542,43 @@ fn emit_regressor(
             fn base_regressor_with<T: ::wip_runtime::Scalar>(__wip_k: #k_ty, __wip_q: #qv, __wip_qd: #qv, __wip_qdd: #qv)
                 -> ::wip_runtime::__private::nalgebra::SMatrix<T, #nn, #nbl> { #yb_body }
         }
-    }
+    };
+    let Some(yr) = &r.reduced else { return (out, text) };
+    let nv = yr.g.len();
+    let nr = yr.base.len();
+    let (nvl, nrl) = (u(nv), u(nr));
+    let mut s = Scheduler::new(sym, Level::State, consts).with_independent_velocities(n);
+    let ops = schedule_form(&mut s, yr);
+    report.functions.push(("reduced_regressor", s.op_count()));
+    let code = ctx.instrs(&s.instrs);
+    let reduced_reps: Vec<usize> = yr.base.iter().map(|b| b.columns[0].0).collect();
+    let nud = (quote!(__wip_nud), quote!(__wip_nu));
+    let yr_body = form_body(ctx, &code, &ops, nud.clone(), &all);
+    let yrb_body = form_body(ctx, &code, &ops, nud, &reduced_reps);
+    let (rb_body, reduced_names) = parameter_vector(ctx, sym, pconsts, r, &names, &yr.base);
+    text.push_str(&regrouping_text(
+        "base parameters of the reduced regressor S^T Y",
+        r,
+        yr,
+        &reduced_names,
+    ));
+    let reduced_full_rank = yr.full_rank();
+    let nuv = quote!(&::wip_runtime::__private::nalgebra::SVector<T, #nvl>);
+    out.extend(quote! {
+        #[automatically_derived]
+        impl ::wip_runtime::ReducedRegressor<#nn, #nvl, #npl, #nrl> for #name {
+            const REDUCED_BASE_PARAMETERS: [&'static str; #nrl] = [#(#reduced_names),*];
+            const REDUCED_BASE_FULL_RANK: bool = #reduced_full_rank;
+            fn reduced_base_parameters<T: ::wip_runtime::Scalar>(&self) -> ::wip_runtime::__private::nalgebra::SVector<T, #nrl> {
+                #rb_body
+            }
+            fn reduced_regressor_with<T: ::wip_runtime::Scalar>(__wip_k: #k_ty, __wip_q: #qv, __wip_nu: #nuv, __wip_nud: #nuv)
+                -> ::wip_runtime::__private::nalgebra::SMatrix<T, #nvl, #npl> { #yr_body }
+            fn reduced_base_regressor_with<T: ::wip_runtime::Scalar>(__wip_k: #k_ty, __wip_q: #qv, __wip_nu: #nuv, __wip_nud: #nuv)
+                -> ::wip_runtime::__private::nalgebra::SMatrix<T, #nvl, #nrl> { #yrb_body }
+        }
+    });
+    (out, text)
 }
 
 /// The constraint classification in words (Remark 3.1).
@@ -749,7 +861,7 @@ pub fn emit(model: &Model, d: &Derived) -> (TokenStream, Report) {
     let (constrained_impls, classification) =
         emit_constrained(&ctx, model, d, &mut consts, &mut report);
     let mut regressor_pconsts = ConstTable::default();
-    let regressor_impl =
+    let (regressor_impl, regrouping) =
         emit_regressor(&ctx, model, d, &mut consts, &mut regressor_pconsts, &mut report);
 
     // constants(): every coefficient slot, computed from the fields.
@@ -802,6 +914,7 @@ pub fn emit(model: &Model, d: &Derived) -> (TokenStream, Report) {
         text.push_str("constraints:\n");
         text.push_str(&classification);
     }
+    text.push_str(&regrouping);
     let model_name = name.to_string();
     let op_counts: Vec<TokenStream> = report
         .functions

@@ -164,6 +164,7 @@ pub fn derive_with(model: &Model, mut sym: Sym) -> Result<Derived, constraints::
                 &gravity_vector,
                 n,
                 model.parameters.len(),
+                constrained.as_ref(),
                 REGRESSOR_TERM_BUDGET,
             )
         })

@@ -1,6 +1,7 @@
 //! The linear-in-parameters form (chapter Property 3.13 and Remark 3.14):
 //! `M q̈ + C q̇ + G = Y(q, q̇, q̈) P` and `M q̈_r + C q̇_r + G = Φ(q, q̇, q̇_r, q̈_r) P`, with P the
-//! standard inertial parameters of every link, and the base parameters.
+//! standard inertial parameters of every link, the base parameters, and for constrained models
+//! the reduced form `M̄ ν̇ + C̄ ν + Ḡ = Ȳ(q, ν, ν̇) P` with `Ȳ = Sᵀ Y(q, Sν, Sν̇ + Ṡν)`.
 //!
 //! The dynamics are linear in each link's pseudo-inertia J_i (eqs. 3.48 and 3.49 are), and J_i is
 //! linear in the link's ten standard parameters `(m, m c_x, m c_y, m c_z, I_xx, I_yy, I_zz, I_xy,
@@ -8,15 +9,28 @@
 //! So the derivation is run once more with J_i built from fresh symbols for those parameters, and
 //! Y's columns are the symbols' coefficients.
 //!
-//! Base parameters: a column of Y that is zero for every state is unidentifiable and dropped; a
-//! column equal to a parameter-only multiple `c` of an earlier one is regrouped into it
-//! (`P_b + c P_a`). Whether that leaves a full-rank regressor is then checked numerically at
-//! seeded random states and parameters, and reported.
+//! Base parameters: Y's columns are functions of the state whose coefficients are functions of
+//! the fields, and a set of base parameters is a basis of their span over the fields' rational
+//! functions. [`group`] eliminates exactly, column by column in the order of P: each column is
+//! reduced against the earlier independent ones; what is left either vanishes (the column is the
+//! combination recorded alongside, and its parameter is regrouped into theirs, `P_b + c P_p`) or
+//! is a new independent column. Keeping the earliest independent columns is the classical choice
+//! (a child's parameters are regrouped into its parent's; Khalil & Dombre, "Modeling,
+//! Identification and Control of Robots", 2002, §12.5). Every coefficient is then exact by
+//! construction, with no numerical guess to verify, but elimination only divides by pivots that
+//! are parameter monomials (the only divisions the algebra has), and two different state
+//! monomials are taken as independent functions, which misses identities such as `sin 2q = 2 sin q
+//! cos q`. Either limit leaves a column in the base set that is in fact dependent; the numerical
+//! rank check at seeded random states and fields finds it, and it is reported and
+//! `BASE_FULL_RANK` is false, rather than a regrouping emitted that might be wrong.
 
+use std::collections::BTreeMap;
+
+use super::constraints::{substitute_velocities, ConstrainedDynamics};
 use super::kinematics::Kinematics;
 use super::{christoffel, gravity, mass_matrix};
 use crate::sym::eval::Env;
-use crate::sym::{Atom, Poly, Rational, Sym};
+use crate::sym::{Mono, Poly, Rational, Sym};
 
 /// Names of the ten standard parameters of a link, in order.
 pub const STANDARD: [&str; 10] =
@@ -29,34 +43,53 @@ pub struct BaseParameter {
     pub columns: Vec<(usize, Poly)>,
 }
 
-/// The regressor's pieces: `Y[k][p] = Σ_j m[k][j][p] q̈_j + Σ_j c[k][j][p] q̇_j + g[k][p]`, where
-/// `c` still holds q̇ (C(q, q̇) is linear in it).
+/// A regressor in pieces with its base parameters: `Y[k][p] = Σ_j m[k][j][p] a_j + Σ_j c[k][j][p]
+/// v_j + g[k][p]`, where `c` may still hold the velocities (it is linear in them). For Y, `a = q̈`
+/// and `v = q̇`; for the reduced Ȳ, `a = ν̇` and `v = ν`.
+#[derive(Debug)]
+pub struct LinearForm {
+    /// Coefficients of the accelerations: `[k][j][p]`.
+    pub m: Vec<Vec<Vec<Poly>>>,
+    /// Coefficients of the velocities: `[k][j][p]`.
+    pub c: Vec<Vec<Vec<Poly>>>,
+    /// The rest (gravity): `[k][p]`.
+    pub g: Vec<Vec<Poly>>,
+    /// The base parameters, in the order of their columns.
+    pub base: Vec<BaseParameter>,
+    /// Indices of the standard parameters whose columns are zero.
+    pub unidentifiable: Vec<usize>,
+    /// Base columns that the numerical check found dependent on earlier base columns: their
+    /// dependency could not be expressed exactly (see the module docs). Empty when complete.
+    pub dependent: Vec<usize>,
+}
+
+impl LinearForm {
+    /// Whether the base columns had full column rank at the random samples.
+    pub fn full_rank(&self) -> bool {
+        self.dependent.is_empty()
+    }
+}
+
+/// The linear-in-parameters form of a model.
 #[derive(Debug)]
 pub struct Regressor {
     /// Standard parameter names, `link.m`, `link.mc_x`, …
     pub names: Vec<String>,
     /// The standard parameters as functions of the fields.
     pub standard: Vec<Poly>,
-    /// Coefficients of P in M: `[k][j][p]`.
-    pub m: Vec<Vec<Vec<Poly>>>,
-    /// Coefficients of P in C(q, q̇): `[k][j][p]`.
-    pub c: Vec<Vec<Vec<Poly>>>,
-    /// Coefficients of P in G: `[k][p]`.
-    pub g: Vec<Vec<Poly>>,
-    /// The base parameters.
-    pub base: Vec<BaseParameter>,
-    /// Indices of the standard parameters that never affect the dynamics.
-    pub unidentifiable: Vec<usize>,
-    /// Whether the base regressor had full column rank at the random samples.
-    pub full_rank: bool,
+    /// Y(q, q̇, q̈), `c` holding q̇ (C(q, q̇) is linear in it), and its base parameters.
+    pub full: LinearForm,
+    /// Ȳ(q, ν, ν̇) = Sᵀ Y(q, Sν, Sν̇ + Ṡν) and its base parameters, for constrained models; `c`
+    /// holds ν (velocity atoms `n + κ`).
+    pub reduced: Option<LinearForm>,
 }
 
-/// Splits `p`, linear in the atoms `first..first + np` (parameter atoms), into coefficients.
+/// Splits `p`, linear in the atoms `ids` (parameter atoms), into their coefficients.
 fn coefficients(sym: &mut Sym, p: &Poly, ids: &[u32]) -> Vec<Poly> {
     let mut out = vec![Poly::zero(); ids.len()];
     for (m, c) in p.terms() {
         let Some(pos) = m.iter().position(|(a, _)| ids.contains(a)) else { continue };
-        let k = ids.iter().position(|a| *a == m[pos].0).expect("found above");
+        let Some(k) = ids.iter().position(|a| *a == m[pos].0) else { continue };
         let mut rest = m.clone();
         rest.remove(pos);
         let t = sym.mul_term(&Poly::one(), &rest, *c);
@@ -75,6 +108,7 @@ pub fn regressor(
     gravity_vector: &[Poly; 3],
     n: usize,
     n_fields: usize,
+    constrained: Option<&ConstrainedDynamics>,
     budget: usize,
 ) -> Option<Regressor> {
     let nl = j_fields.len();
@@ -155,267 +189,263 @@ pub fn regressor(
         ]);
         names.extend(STANDARD.iter().map(|s| format!("{}.{s}", links[l])));
     }
-    // Column signatures for grouping.
-    let column = |p: usize| -> Vec<Poly> {
-        let mut v = Vec::new();
-        for k in 0..n {
-            for jj in 0..n {
-                v.push(ym[k][jj][p].clone());
-                v.push(yc[k][jj][p].clone());
+    let full = linear_form(sym, ym, yc, yg, n, 0, n_fields);
+    let reduced = constrained.map(|cd| {
+        let (m, c, g) = reduce(sym, &full, cd, n);
+        linear_form(sym, m, c, g, n, n, n_fields)
+    });
+    Some(Regressor { names, standard, full, reduced })
+}
+
+/// Groups the columns of `Y = Σ m a + Σ c v + g` into base parameters and checks the result
+/// numerically; `vel_offset` is the index of the first velocity atom among `v` (0 for q̇, n for
+/// ν).
+fn linear_form(
+    sym: &mut Sym,
+    m: Vec<Vec<Vec<Poly>>>,
+    c: Vec<Vec<Vec<Poly>>>,
+    g: Vec<Vec<Poly>>,
+    n: usize,
+    vel_offset: usize,
+    n_fields: usize,
+) -> LinearForm {
+    let np = g.first().map_or(0, Vec::len);
+    // Column signatures: the accelerations and velocities are free, so each coefficient is an
+    // entry of its own.
+    let cols: Vec<Vec<Poly>> = (0..np)
+        .map(|p| {
+            let mut v = Vec::new();
+            for k in 0..g.len() {
+                for j in 0..m[k].len() {
+                    v.push(m[k][j][p].clone());
+                    v.push(c[k][j][p].clone());
+                }
+                v.push(g[k][p].clone());
             }
-            v.push(yg[k][p].clone());
+            v
+        })
+        .collect();
+    let (base, unidentifiable) = group(sym, &cols);
+    let mut form = LinearForm { m, c, g, base, unidentifiable, dependent: Vec::new() };
+    let reps: Vec<usize> = form.base.iter().map(|b| b.columns[0].0).collect();
+    let rows = sample_columns(sym, &form, &reps, n, vel_offset, n_fields);
+    form.dependent = dependent_columns(&rows, reps.len()).into_iter().map(|i| reps[i]).collect();
+    form
+}
+
+/// A linear form's `(m, c, g)`.
+type Pieces = (Vec<Vec<Vec<Poly>>>, Vec<Vec<Vec<Poly>>>, Vec<Vec<Poly>>);
+
+/// Ȳ's pieces from Y's, parameter by parameter: with `q̇ = Sν`, `q̈ = Sν̇ + Ṡν`,
+/// `Sᵀ(m_p q̈ + c_p(q̇) q̇ + g_p) = (Sᵀ m_p S) ν̇ + Sᵀ(m_p Ṡ + c_p(Sν) S) ν + Sᵀ g_p`, the same
+/// algebra as M̄, C̄ and Ḡ (chapter eqs. 3.7 and 3.8).
+fn reduce(sym: &mut Sym, y: &LinearForm, cd: &ConstrainedDynamics, n: usize) -> Pieces {
+    let s = &cd.null_space;
+    let k = s.first().map_or(0, Vec::len);
+    let np = y.g.first().map_or(0, Vec::len);
+    let nu: Vec<Poly> = (0..k).map(|kappa| sym.vel(n + kappa)).collect();
+    let qd_of_nu: Vec<Poly> = (0..n)
+        .map(|i| {
+            let mut acc = Poly::zero();
+            for kappa in 0..k {
+                let t = sym.mul(&s[i][kappa], &nu[kappa]);
+                acc = sym.add(&acc, &t);
+            }
+            acc
+        })
+        .collect();
+    let sdot: Vec<Vec<Poly>> = cd
+        .null_space_rate
+        .iter()
+        .map(|r| r.iter().map(|p| substitute_velocities(sym, p, n, &qd_of_nu)).collect())
+        .collect();
+    // Σ_a Σ_b S[a][i] x[a][b] w[b][l]
+    let sandwich = |sym: &mut Sym, x: &dyn Fn(usize, usize) -> Poly, w: &[Vec<Poly>]| {
+        let mut out = vec![vec![Poly::zero(); k]; k];
+        for a in 0..n {
+            for b in 0..n {
+                let e = x(a, b);
+                if e.is_zero() {
+                    continue;
+                }
+                for i in 0..k {
+                    if s[a][i].is_zero() {
+                        continue;
+                    }
+                    let si = sym.mul(&s[a][i], &e);
+                    for l in 0..k {
+                        if !w[b][l].is_zero() {
+                            let t = sym.mul(&si, &w[b][l]);
+                            out[i][l] = sym.add(&out[i][l], &t);
+                        }
+                    }
+                }
+            }
         }
-        v
+        out
     };
-    let cols: Vec<Vec<Poly>> = (0..np).map(column).collect();
-    let mut unidentifiable = Vec::new();
+    let mut m = vec![vec![vec![Poly::zero(); np]; k]; k];
+    let mut c = vec![vec![vec![Poly::zero(); np]; k]; k];
+    let mut g = vec![vec![Poly::zero(); np]; k];
+    for p in 0..np {
+        let mp = |a: usize, b: usize| y.m[a][b][p].clone();
+        let ms = sandwich(sym, &mp, s);
+        let msd = sandwich(sym, &mp, &sdot);
+        let cp: Vec<Vec<Poly>> = (0..n)
+            .map(|a| {
+                (0..n).map(|b| substitute_velocities(sym, &y.c[a][b][p], n, &qd_of_nu)).collect()
+            })
+            .collect();
+        let cs = sandwich(sym, &|a, b| cp[a][b].clone(), s);
+        for i in 0..k {
+            for l in 0..k {
+                m[i][l][p] = ms[i][l].clone();
+                c[i][l][p] = sym.add(&msd[i][l], &cs[i][l]);
+            }
+            for a in 0..n {
+                if !s[a][i].is_zero() && !y.g[a][p].is_zero() {
+                    let t = sym.mul(&s[a][i], &y.g[a][p]);
+                    g[i][p] = sym.add(&g[i][p], &t);
+                }
+            }
+        }
+    }
+    (m, c, g)
+}
+
+/// A column in coordinates over the state: `(entry, state monomial) → parameter-only coefficient`.
+type Coordinates = BTreeMap<(usize, Mono), Poly>;
+
+fn state_coordinates(sym: &mut Sym, col: &[Poly]) -> Coordinates {
+    let mut v = Coordinates::new();
+    for (r, e) in col.iter().enumerate() {
+        for (m, c) in e.terms() {
+            let (param, state): (Mono, Mono) =
+                m.iter().partition(|&&(a, _)| sym.atom(a).is_parameter_only());
+            let t = Poly::from_reduced_terms(vec![(param, *c)]);
+            let slot = v.entry((r, state)).or_default();
+            *slot = sym.add(slot, &t);
+        }
+    }
+    v.retain(|_, p| !p.is_zero());
+    v
+}
+
+/// `v ← v − f · w`.
+fn sub_scaled<K: Ord + Clone>(
+    sym: &mut Sym,
+    v: &mut BTreeMap<K, Poly>,
+    f: &Poly,
+    w: &BTreeMap<K, Poly>,
+) {
+    for (key, x) in w {
+        let t = sym.mul(f, x);
+        let slot = v.entry(key.clone()).or_default();
+        *slot = sym.sub(slot, &t);
+    }
+    v.retain(|_, p| !p.is_zero());
+}
+
+/// `v ← f · v`.
+fn scale_all<K: Ord>(sym: &mut Sym, v: &mut BTreeMap<K, Poly>, f: &Poly) {
+    for x in v.values_mut() {
+        *x = sym.mul(f, x);
+    }
+}
+
+/// An independent column, reduced and normalised: `vector[key] = 1`, and `vector` is
+/// `Σ combination_i column_i`.
+struct Pivot {
+    key: (usize, Mono),
+    vector: Coordinates,
+    combination: BTreeMap<usize, Poly>,
+}
+
+/// Exact elimination over the columns in order (see the module docs): the base parameters, in
+/// the order of their columns, and the zero columns. A column whose reduced coordinates are all
+/// sums cannot be a pivot (nothing to divide by); it is retried after the others, since a later
+/// column may span the same direction with a monomial pivot (`column_a = (r^2 + d^2/4) column_b`
+/// regroups a into b). A rational overflow leaves every non-zero column a base parameter of its
+/// own (correct, not minimal; the numerical check then reports it) and the context as it was.
+pub fn group(sym: &mut Sym, cols: &[Vec<Poly>]) -> (Vec<BaseParameter>, Vec<usize>) {
+    let overflowed = sym.overflowed();
+    let mut pivots: Vec<Pivot> = Vec::new();
     let mut base: Vec<BaseParameter> = Vec::new();
-    'next: for p in 0..np {
-        if cols[p].iter().all(Poly::is_zero) {
+    let mut unidentifiable = Vec::new();
+    let mut queue: std::collections::VecDeque<(usize, bool)> =
+        (0..cols.len()).map(|p| (p, false)).collect();
+    while let Some((p, retried)) = queue.pop_front() {
+        let mut v = state_coordinates(sym, &cols[p]);
+        if v.is_empty() {
             unidentifiable.push(p);
             continue;
         }
-        for b in base.iter_mut() {
-            let rep = b.columns[0].0;
-            if let Some(ratio) = ratio(sym, &cols[p], &cols[rep]) {
-                b.columns.push((p, ratio));
-                continue 'next;
+        let mut combination = BTreeMap::from([(p, Poly::one())]);
+        for piv in &pivots {
+            if let Some(f) = v.get(&piv.key).cloned() {
+                sub_scaled(sym, &mut v, &f, &piv.vector);
+                sub_scaled(sym, &mut combination, &f, &piv.combination);
             }
+        }
+        if v.is_empty() {
+            // Σ combination_i column_i = 0 with combination_p = 1, so column_p = −Σ_{i≠p}
+            // combination_i column_i and P_p regroups into each P_i with −combination_i (the
+            // pivots' combinations only hold base columns).
+            for (i, k) in &combination {
+                if *i == p {
+                    continue;
+                }
+                let k = sym.neg(k);
+                if let Some(b) = base.iter_mut().find(|b| b.columns[0].0 == *i) {
+                    b.columns.push((p, k));
+                }
+            }
+            continue;
+        }
+        let unit = v.iter().find_map(|(key, x)| sym.recip(x).map(|inv| (key.clone(), inv)));
+        match unit {
+            Some((key, inv)) => {
+                scale_all(sym, &mut v, &inv);
+                scale_all(sym, &mut combination, &inv);
+                pivots.push(Pivot { key, vector: v, combination });
+            }
+            None if !retried => {
+                queue.push_back((p, true));
+                continue;
+            }
+            // Stays out of the pivots: columns depending on it stay in the base set, and the
+            // numerical check reports them.
+            None => {}
         }
         base.push(BaseParameter { columns: vec![(p, Poly::one())] });
     }
-    regroup_general(sym, &ym, &yc, &yg, &cols, &mut base, n, n_fields);
-    let full_rank = numeric_rank(sym, &ym, &yc, &yg, &base, n, n_fields) == base.len();
-    Some(Regressor { names, standard, m: ym, c: yc, g: yg, base, unidentifiable, full_rank })
+    if !overflowed && sym.overflowed() {
+        sym.clear_overflow();
+        let base = (0..cols.len())
+            .filter(|p| !unidentifiable.contains(p))
+            .map(|p| BaseParameter { columns: vec![(p, Poly::one())] })
+            .collect();
+        return (base, unidentifiable);
+    }
+    base.sort_by_key(|b| b.columns[0].0);
+    for b in &mut base {
+        b.columns[1..].sort_by_key(|(p, _)| *p);
+    }
+    unidentifiable.sort_unstable();
+    (base, unidentifiable)
 }
 
-/// Values of standard-parameter column `p` of Y, stacked over fixed seeded states, at `params`.
-fn column_values(
+/// Columns `cols` of `Y = Σ m a + Σ c v + g` (the form's pieces; its base is not used) stacked over seeded random states, with the fields
+/// at seeded random values in [0.5, 1.5]: one row per equation and sample.
+fn sample_columns(
     sym: &Sym,
-    ym: &[Vec<Vec<Poly>>],
-    yc: &[Vec<Vec<Poly>>],
-    yg: &[Vec<Poly>],
-    p: usize,
+    form: &LinearForm,
+    cols: &[usize],
     n: usize,
-    params: &[f64],
-) -> Vec<f64> {
-    let mut state = 0x0123_4567_89ab_cdefu64;
-    let mut next = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        -2.0 + 4.0 * ((state >> 11) as f64 / (1u64 << 53) as f64)
-    };
-    let mut out = Vec::new();
-    for _ in 0..6 {
-        let q: Vec<f64> = (0..n).map(|_| next()).collect();
-        let qd: Vec<f64> = (0..n).map(|_| next()).collect();
-        let qdd: Vec<f64> = (0..n).map(|_| next()).collect();
-        let env = Env { params, q: &q, qd: &qd };
-        for k in 0..n {
-            let mut v = sym.eval(&yg[k][p], &env);
-            for j in 0..n {
-                v += sym.eval(&ym[k][j][p], &env) * qdd[j] + sym.eval(&yc[k][j][p], &env) * qd[j];
-            }
-            out.push(v);
-        }
-    }
-    out
-}
-
-/// Least-squares coefficients of `target` in the span of `basis` (columns), by normal equations
-/// with Gaussian elimination; `None` if the fit is not exact (the target is independent).
-fn fit(basis: &[Vec<f64>], target: &[f64]) -> Option<Vec<f64>> {
-    let m = basis.len();
-    let mut a = vec![vec![0.0; m + 1]; m];
-    for i in 0..m {
-        for j in 0..m {
-            a[i][j] = basis[i].iter().zip(&basis[j]).map(|(x, y)| x * y).sum();
-        }
-        a[i][m] = basis[i].iter().zip(target).map(|(x, y)| x * y).sum();
-    }
-    for c in 0..m {
-        let p = (c..m).max_by(|&x, &y| a[x][c].abs().total_cmp(&a[y][c].abs()))?;
-        if a[p][c].abs() < 1e-300 {
-            return None;
-        }
-        a.swap(c, p);
-        for i in 0..m {
-            if i != c {
-                let f = a[i][c] / a[c][c];
-                for k in c..=m {
-                    a[i][k] -= f * a[c][k];
-                }
-            }
-        }
-    }
-    let x: Vec<f64> = (0..m).map(|i| a[i][m] / a[i][i]).collect();
-    let scale = target.iter().fold(0.0f64, |s, v| s.max(v.abs())).max(1e-300);
-    let exact = (0..target.len()).all(|r| {
-        let v: f64 = (0..m).map(|i| x[i] * basis[i][r]).sum();
-        (v - target[r]).abs() <= 1e-9 * scale
-    });
-    exact.then_some(x)
-}
-
-/// The nearest fraction with a small denominator, if one is within 1e-9 relative.
-fn small_rational(x: f64) -> Option<Rational> {
-    (1..=24i128).find_map(|d| {
-        let n = (x * d as f64).round();
-        ((n / d as f64 - x).abs() <= 1e-9 * x.abs().max(1.0))
-            .then(|| Rational::new(n as i128, d))
-            .flatten()
-    })
-}
-
-/// Regroups a column that is a combination of others with parameter-monomial coefficients
-/// (e.g. the planar arm's `fore.m = l1²·upper.I_zz + l1·upper.mc_x` column): the dependency is
-/// found numerically, each coefficient's monomial recovered from how it scales when one
-/// parameter doubles, and the grouping kept only if it then holds symbolically, exactly.
-#[allow(clippy::too_many_arguments)]
-fn regroup_general(
-    sym: &mut Sym,
-    ym: &[Vec<Vec<Poly>>],
-    yc: &[Vec<Vec<Poly>>],
-    yg: &[Vec<Poly>],
-    cols: &[Vec<Poly>],
-    base: &mut Vec<BaseParameter>,
-    n: usize,
+    vel_offset: usize,
     n_fields: usize,
-) {
-    let p0: Vec<f64> = (0..n_fields).map(|i| 0.7 + 0.173 * ((i * 7 + 3) % 11) as f64).collect();
-    let mut changed = true;
-    while changed {
-        changed = false;
-        // Try the last base columns first: children depend on their parents, not the reverse.
-        for cand in (0..base.len()).rev() {
-            let target = base[cand].columns[0].0;
-            let others: Vec<usize> =
-                (0..base.len()).filter(|&i| i != cand).map(|i| base[i].columns[0].0).collect();
-            let at = |params: &[f64]| -> Option<Vec<f64>> {
-                let basis: Vec<Vec<f64>> =
-                    others.iter().map(|&p| column_values(sym, ym, yc, yg, p, n, params)).collect();
-                fit(&basis, &column_values(sym, ym, yc, yg, target, n, params))
-            };
-            let Some(c0) = at(&p0) else { continue };
-            let mut exps = vec![vec![0i32; n_fields]; others.len()];
-            let mut ok = true;
-            for f in 0..n_fields {
-                let mut p1 = p0.clone();
-                p1[f] *= 2.0;
-                let Some(c1) = at(&p1) else {
-                    ok = false;
-                    break;
-                };
-                for (b, e) in exps.iter_mut().enumerate() {
-                    if c0[b].abs() > 1e-12 {
-                        let r = (c1[b] / c0[b]).abs().log2();
-                        e[f] = r.round() as i32;
-                    }
-                }
-            }
-            if !ok {
-                continue;
-            }
-            let mut coeffs = Vec::new();
-            for (b, e) in exps.iter().enumerate() {
-                if c0[b].abs() <= 1e-12 {
-                    coeffs.push(Poly::zero());
-                    continue;
-                }
-                let mono_value: f64 = e.iter().enumerate().map(|(f, &x)| p0[f].powi(x)).product();
-                let Some(k) = small_rational(c0[b] / mono_value) else {
-                    ok = false;
-                    break;
-                };
-                let mut c = Poly::constant(k);
-                for (f, &x) in e.iter().enumerate() {
-                    if x != 0 {
-                        let pf = sym.param(f);
-                        let pw = if x > 0 {
-                            sym.pow(&pf, x as u32)
-                        } else {
-                            let inv = sym.recip(&pf).expect("a parameter is invertible");
-                            sym.pow(&inv, (-x) as u32)
-                        };
-                        c = sym.mul(&c, &pw);
-                    }
-                }
-                coeffs.push(c);
-            }
-            if !ok {
-                continue;
-            }
-            // Exact check: target column = Σ c_b column_b.
-            let exact = (0..cols[target].len()).all(|r| {
-                let mut acc = Poly::zero();
-                for (b, &p) in others.iter().enumerate() {
-                    if !coeffs[b].is_zero() {
-                        let t = sym.mul(&coeffs[b], &cols[p][r]);
-                        acc = sym.add(&acc, &t);
-                    }
-                }
-                acc == cols[target][r]
-            });
-            if !exact {
-                continue;
-            }
-            // P_target's contribution moves into the others: P_b += c_b P_target (and so does
-            // everything already grouped into the target).
-            let removed = base.remove(cand);
-            for (b, &p) in others.iter().enumerate() {
-                if coeffs[b].is_zero() {
-                    continue;
-                }
-                let slot =
-                    base.iter_mut().find(|x| x.columns[0].0 == p).expect("other base column");
-                for (q, c) in &removed.columns {
-                    let cc = sym.mul(&coeffs[b], c);
-                    slot.columns.push((*q, cc));
-                }
-            }
-            changed = true;
-            break;
-        }
-    }
-}
-
-/// `Some(c)` if `a = c · b` entry by entry with `c` a single parameter-only term.
-fn ratio(sym: &mut Sym, a: &[Poly], b: &[Poly]) -> Option<Poly> {
-    let i = b.iter().position(|p| !p.is_zero())?;
-    let (mb, cb) = b[i].terms().first()?.clone();
-    let (ma, ca) = a[i].terms().first()?.clone();
-    let mut m = ma.clone();
-    for &(id, e) in &mb {
-        m = crate::sym::mono_mul(&m, &[(id, -e)]);
-    }
-    if m.iter().any(|&(id, e)| {
-        !matches!(sym.atom(id).atom, Atom::Param(_) | Atom::Pi)
-            || (e < 0 && !matches!(sym.atom(id).atom, Atom::Param(_)))
-    }) {
-        return None;
-    }
-    let c = ca.checked_div(cb)?;
-    let r = sym.mul_term(&Poly::one(), &m, c);
-    for (x, y) in a.iter().zip(b) {
-        let ry = sym.mul(&r, y);
-        if *x != ry {
-            return None;
-        }
-    }
-    Some(r)
-}
-
-/// Rank of the base regressor stacked over seeded random states.
-fn numeric_rank(
-    sym: &Sym,
-    ym: &[Vec<Vec<Poly>>],
-    yc: &[Vec<Vec<Poly>>],
-    yg: &[Vec<Poly>],
-    base: &[BaseParameter],
-    n: usize,
-    n_fields: usize,
-) -> usize {
+) -> Vec<Vec<f64>> {
+    let (m, c, g) = (&form.m, &form.c, &form.g);
     let mut state = 0x9e37_79b9_7f4a_7c15u64;
     let mut next = || {
         state ^= state << 13;
@@ -424,21 +454,23 @@ fn numeric_rank(
         (state >> 11) as f64 / (1u64 << 53) as f64
     };
     let params: Vec<f64> = (0..n_fields).map(|_| 0.5 + next()).collect();
+    let rows_per_sample = g.len().max(1);
+    let nv = m.first().map_or(0, Vec::len);
     let mut rows: Vec<Vec<f64>> = Vec::new();
-    for _ in 0..(2 * base.len() / n.max(1) + 4) {
+    for _ in 0..(3 * cols.len() / rows_per_sample + 4) {
         let q: Vec<f64> = (0..n).map(|_| -2.0 + 4.0 * next()).collect();
-        let qd: Vec<f64> = (0..n).map(|_| -2.0 + 4.0 * next()).collect();
-        let qdd: Vec<f64> = (0..n).map(|_| -2.0 + 4.0 * next()).collect();
+        let mut qd = vec![0.0; vel_offset];
+        qd.extend((0..nv).map(|_| -2.0 + 4.0 * next()));
+        let acc: Vec<f64> = (0..nv).map(|_| -2.0 + 4.0 * next()).collect();
         let env = Env { params: &params, q: &q, qd: &qd };
-        for k in 0..n {
+        for k in 0..g.len() {
             rows.push(
-                base.iter()
-                    .map(|b| {
-                        let p = b.columns[0].0;
-                        let mut v = sym.eval(&yg[k][p], &env);
-                        for j in 0..n {
-                            v += sym.eval(&ym[k][j][p], &env) * qdd[j]
-                                + sym.eval(&yc[k][j][p], &env) * qd[j];
+                cols.iter()
+                    .map(|&p| {
+                        let mut v = sym.eval(&g[k][p], &env);
+                        for j in 0..nv {
+                            v += sym.eval(&m[k][j][p], &env) * acc[j]
+                                + sym.eval(&c[k][j][p], &env) * qd[vel_offset + j];
                         }
                         v
                     })
@@ -446,5 +478,138 @@ fn numeric_rank(
             );
         }
     }
-    super::constraints::rank(&rows)
+    rows
+}
+
+/// Columns (indices into each row) that lie in the span of the columns before them, by
+/// Gram–Schmidt in column order, orthogonalising twice: dependent when what is left is below
+/// 1e-9 of the column's norm, far above rounding (1e-15 per operation, a few hundred rows) and
+/// far below the residual of a genuinely independent column at fields and states of order one.
+fn dependent_columns(rows: &[Vec<f64>], ncols: usize) -> Vec<usize> {
+    let mut basis: Vec<Vec<f64>> = Vec::new();
+    let mut dependent = Vec::new();
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    for j in 0..ncols {
+        let mut v: Vec<f64> = rows.iter().map(|r| r[j]).collect();
+        let norm0 = dot(&v, &v).sqrt();
+        for _ in 0..2 {
+            for b in &basis {
+                let f = dot(b, &v);
+                v.iter_mut().zip(b).for_each(|(x, y)| *x -= f * y);
+            }
+        }
+        let norm = dot(&v, &v).sqrt();
+        if !norm.is_finite() || norm <= 1e-9 * norm0 {
+            dependent.push(j);
+            continue;
+        }
+        basis.push(v.into_iter().map(|x| x / norm).collect());
+    }
+    dependent
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `(a, b)` parameters and `sin q0`, `cos q0`.
+    fn atoms(sym: &mut Sym) -> [Poly; 4] {
+        let (a, b) = (sym.param(0), sym.param(1));
+        let q = sym.coord(0);
+        let (s, c) = sym.sin_cos(&q).expect("a coordinate is an angle");
+        [a, b, s, c]
+    }
+
+    fn text(sym: &Sym, p: &Poly) -> String {
+        let params = ["a".to_string(), "b".to_string()];
+        let coords = ["q".to_string()];
+        sym.to_text(p, &crate::sym::print::Names { params: &params, coords: &coords })
+    }
+
+    /// One row `Y = [columns]` with no acceleration or velocity terms.
+    fn form(sym: &mut Sym, columns: Vec<Poly>) -> LinearForm {
+        linear_form(sym, vec![vec![]], vec![vec![]], vec![columns], 1, 0, 2)
+    }
+
+    #[test]
+    fn polynomial_coefficients_are_regrouped_exactly() {
+        // column 2 = (a + b) · column 0 + a² · column 1, column 3 = 0.
+        let mut sym = Sym::new();
+        let [a, b, s, c] = atoms(&mut sym);
+        let ab = sym.add(&a, &b);
+        let t1 = sym.mul(&ab, &s);
+        let a2 = sym.mul(&a, &a);
+        let t2 = sym.mul(&a2, &c);
+        let col2 = sym.add(&t1, &t2);
+        let f = form(&mut sym, vec![s.clone(), c.clone(), col2, Poly::zero()]);
+        assert_eq!(f.unidentifiable, vec![3]);
+        assert_eq!(f.base.len(), 2);
+        let rules: Vec<Vec<(usize, String)>> = f
+            .base
+            .iter()
+            .map(|b| b.columns.iter().map(|(p, k)| (*p, text(&sym, k))).collect())
+            .collect();
+        assert_eq!(
+            rules,
+            vec![
+                vec![(0, "1".to_string()), (2, "a + b".to_string())],
+                vec![(1, "1".to_string()), (2, "a^2".to_string())]
+            ]
+        );
+        assert!(f.full_rank());
+    }
+
+    #[test]
+    fn a_column_with_only_sums_is_regrouped_into_a_later_one() {
+        // column 0 = (a + b) sin q has nothing to divide by; column 1 = sin q has, so column 0
+        // regroups into it with the sum as coefficient.
+        let mut sym = Sym::new();
+        let [a, b, s, _] = atoms(&mut sym);
+        let ab = sym.add(&a, &b);
+        let col0 = sym.mul(&ab, &s);
+        let f = form(&mut sym, vec![col0, s.clone()]);
+        assert_eq!(f.base.len(), 1);
+        let rule: Vec<(usize, String)> =
+            f.base[0].columns.iter().map(|(p, k)| (*p, text(&sym, k))).collect();
+        assert_eq!(rule, vec![(1, "1".to_string()), (0, "a + b".to_string())]);
+        assert!(f.full_rank());
+    }
+
+    #[test]
+    fn a_dependency_that_cannot_be_divided_out_is_reported() {
+        // column 1 = column 0 / (a + b): neither column has a monomial coordinate, so both stay,
+        // and the numerical check must say the pair is rank-deficient.
+        let mut sym = Sym::new();
+        let [a, b, s, c] = atoms(&mut sym);
+        let ab = sym.add(&a, &b);
+        let ab2 = sym.mul(&ab, &ab);
+        let col0 = sym.mul(&ab2, &s);
+        let col1 = sym.mul(&ab, &s);
+        let f = form(&mut sym, vec![col0, col1, c]);
+        assert_eq!(f.base.len(), 3);
+        assert_eq!(f.dependent, vec![1]);
+        assert!(!f.full_rank());
+    }
+
+    #[test]
+    fn identities_between_state_monomials_are_caught_numerically() {
+        // sin(2q) and 2 sin q cos q are different atoms but the same function.
+        let mut sym = Sym::new();
+        let [_, _, s, c] = atoms(&mut sym);
+        let q = sym.coord(0);
+        let q2 = sym.scale(&q, Rational::int(2));
+        let (s2, _) = sym.sin_cos(&q2).expect("an angle");
+        let sc = sym.mul(&s, &c);
+        let sc2 = sym.scale(&sc, Rational::int(2));
+        let f = form(&mut sym, vec![s2, sc2]);
+        assert_eq!(f.base.len(), 2);
+        assert_eq!(f.dependent, vec![1]);
+    }
+
+    #[test]
+    fn numerical_dependence_threshold() {
+        let rows: Vec<Vec<f64>> =
+            (0..8).map(|i| vec![1.0, i as f64, 2.0 + 3.0 * i as f64, (i * i) as f64]).collect();
+        assert_eq!(dependent_columns(&rows, 4), vec![2]);
+    }
 }

@@ -264,6 +264,12 @@ impl Sym {
         self.overflowed = true;
     }
 
+    /// Forgets an overflow, for a caller that has discarded every result computed since the
+    /// flag was last clear (an optional refinement that falls back to a coarser answer).
+    pub(crate) fn clear_overflow(&mut self) {
+        self.overflowed = false;
+    }
+
     pub(crate) fn memo_derivative(&self, a: AtomId, j: usize) -> Option<Poly> {
         self.derivatives.get(&(a, j)).cloned()
     }
