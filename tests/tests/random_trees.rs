@@ -10,8 +10,8 @@
 //! trees sum many more terms than the hand-written models).
 
 use wip_runtime::reference::{self, ReferenceWorkspace};
-use wip_runtime::Model;
-use wip_tests::{rel_err, structure, Rng};
+use wip_runtime::{Model, Regressor};
+use wip_tests::{max_abs, rel_err, structure, Rng};
 
 include!(concat!(env!("OUT_DIR"), "/random_trees.rs"));
 
@@ -51,6 +51,56 @@ fn check<M: Model<N>, const N: usize>(model: &M, summary: &str, seed: u64) {
     s.assert_ok(&format!("{} ({summary})", M::NAME), EXACT, FD);
 }
 
+/// Y P, Φ P and Y_b P_b against M, C, G (every tree has a regressor, expanded or Newton–Euler),
+/// and `BASE_FULL_RANK` telling the truth: the stacked base regressor's σ_min/σ_max is above 1e-9
+/// when it claims a complete regrouping and below when it reports one incomplete (3 of the 12
+/// trees, where the exact elimination gives up on growing fraction-free sums; see
+/// `dynamics/regressor.rs`). Tolerance as against the reference.
+fn check_regressor<M: Regressor<N, NP, NB>, const N: usize, const NP: usize, const NB: usize>(
+    model: &M,
+    summary: &str,
+    seed: u64,
+) {
+    let p = model.standard_parameters::<f64>();
+    let pb = model.base_parameters::<f64>();
+    let mut rng = Rng::new(seed);
+    let mut stacked = Vec::new();
+    for _ in 0..(NB / N + 8) {
+        let (q, qd, qdd) = (rng.vector::<N>(3.0), rng.vector::<N>(2.0), rng.vector::<N>(2.0));
+        let (qd_r, qdd_r) = (rng.vector::<N>(2.0), rng.vector::<N>(2.0));
+        let m = model.mass_matrix(&q);
+        let tau = m * qdd + model.nonlinear_effects(&q, &qd);
+        let scale = max_abs(&tau).max(1.0);
+        let y = model.regressor(&q, &qd, &qdd);
+        assert!(max_abs(&(y * p - tau)) <= REFERENCE * scale, "{}: Y P ≠ τ", M::NAME);
+        let yb = model.base_regressor(&q, &qd, &qdd);
+        assert!(max_abs(&(yb * pb - tau)) <= REFERENCE * scale, "{}: Y_b P_b ≠ τ", M::NAME);
+        let tau_r = m * qdd_r + model.coriolis_matrix(&q, &qd) * qd_r + model.gravity(&q);
+        let phi = model.slotine_li_regressor(&q, &qd, &qd_r, &qdd_r);
+        assert!(
+            max_abs(&(phi * p - tau_r)) <= REFERENCE * max_abs(&tau_r).max(1.0),
+            "{}: Φ P ≠ M q̈_r + C q̇_r + G",
+            M::NAME
+        );
+        stacked.push(yb);
+    }
+    // Full column rank: the smallest singular value of the stacked Y_b is far from rounding.
+    let rows = stacked.len() * N;
+    let mut a = wip_runtime::nalgebra::DMatrix::<f64>::zeros(rows, NB);
+    for (i, yb) in stacked.iter().enumerate() {
+        a.view_mut((i * N, 0), (N, NB)).copy_from(yb);
+    }
+    let sv = a.singular_values();
+    let ratio = sv.min() / sv.max();
+    assert_eq!(
+        ratio > 1e-9,
+        M::BASE_FULL_RANK,
+        "{} ({summary}): BASE_FULL_RANK = {} but σ_min/σ_max = {ratio:e}",
+        M::NAME,
+        M::BASE_FULL_RANK
+    );
+}
+
 macro_rules! random_tree_tests {
     ($module:ident, $ty:ident, $dof:literal, $summary:literal) => {
         mod $module {
@@ -58,6 +108,12 @@ macro_rules! random_tree_tests {
             fn agrees_with_reference_and_structure() {
                 let seed = 0x7EE5 + $dof;
                 super::check::<super::$ty, $dof>(&super::$ty::default(), $summary, seed);
+            }
+
+            #[test]
+            fn regressor_reproduces_the_dynamics_with_a_full_rank_base() {
+                let seed = 0x4E61 + $dof;
+                super::check_regressor(&super::$ty::default(), $summary, seed);
             }
         }
     };

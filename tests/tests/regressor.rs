@@ -86,6 +86,9 @@ fn regressors_reproduce_the_dynamics_with_minimal_base_parameters() {
     check(&InclineWip::default(), 72);
     check(&TelescopingWip::default(), 73);
     check(&MobileManipulator::default(), 74);
+    // From the Newton–Euler regressor, base parameters from the energy model.
+    check(&wip_models::Puma560::default(), 75);
+    check(&wip_models::SpatialChain6::default(), 76);
 }
 
 /// Ȳ P and Ȳ_b P̄_b against M̄ ν̇ + C̄ ν + Ḡ; Ȳ against Sᵀ Y(q, Sν, Sν̇ + Ṡν) computed from the

@@ -533,7 +533,13 @@ fn parameter_vector(
 }
 
 /// The regrouping of one linear form in words, for the equations text.
-fn regrouping_text(title: &str, r: &Regressor, f: &LinearForm, base_names: &[String]) -> String {
+fn regrouping_text(
+    title: &str,
+    (sym, names): (&crate::sym::Sym, &Names<'_>),
+    r: &Regressor,
+    f: &LinearForm,
+    base_names: &[String],
+) -> String {
     let mut t = format!(
         "{title}: {} x {} standard, {} base; {}\n",
         f.g.len(),
@@ -558,6 +564,12 @@ fn regrouping_text(title: &str, r: &Regressor, f: &LinearForm, base_names: &[Str
     for (i, b) in base_names.iter().enumerate() {
         t.push_str(&format!("  b{} = {b}\n", i + 1));
     }
+    // A rule divided by a parameter sum names it as an intermediate; say what it is.
+    let coefficients: Vec<&Poly> =
+        f.base.iter().flat_map(|b| b.columns.iter().map(|(_, k)| k)).collect();
+    for v in used_intermediates(sym, &coefficients) {
+        t.push_str(&format!("  where v{v} = {}\n", sym.to_text(&sym.vars()[v].def, names)));
+    }
     t
 }
 
@@ -580,16 +592,23 @@ fn emit_regressor(
     let name = &model.ident;
     let sym = &d.sym;
     let (nn, npl, nbl) = (u(n), u(np), u(nb));
-    let mut s = Scheduler::new(sym, Level::State, consts);
-    let ops = schedule_form(&mut s, y);
-    report.functions.push(("regressor", s.op_count()));
-    let code = ctx.instrs(&s.instrs);
     let all: Vec<usize> = (0..np).collect();
     let reps: Vec<usize> = y.base.iter().map(|b| b.columns[0].0).collect();
-    let qdd = (quote!(__wip_qdd), quote!(__wip_qd));
-    let y_body = form_body(ctx, &code, &ops, qdd.clone(), &all);
-    let phi_body = form_body(ctx, &code, &ops, (quote!(__wip_qdd_r), quote!(__wip_qd_r)), &all);
-    let yb_body = form_body(ctx, &code, &ops, qdd, &reps);
+    let (y_body, phi_body, yb_body) = match &r.recursive {
+        None => {
+            let mut s = Scheduler::new(sym, Level::State, consts);
+            let ops = schedule_form(&mut s, y);
+            report.functions.push(("regressor", s.op_count()));
+            let code = ctx.instrs(&s.instrs);
+            let qdd = (quote!(__wip_qdd), quote!(__wip_qd));
+            (
+                form_body(ctx, &code, &ops, qdd.clone(), &all),
+                form_body(ctx, &code, &ops, (quote!(__wip_qdd_r), quote!(__wip_qd_r)), &all),
+                form_body(ctx, &code, &ops, qdd, &reps),
+            )
+        }
+        Some(columns) => recursive_regressor_bodies(ctx, d, consts, report, columns, &reps),
+    };
     let params: Vec<String> = model.parameters.iter().map(|p| p.ident.to_string()).collect();
     let coords: Vec<String> = model.coordinates.iter().map(|c| c.ident.to_string()).collect();
     let names = Names { params: &params, coords: &coords };
@@ -597,7 +616,7 @@ fn emit_regressor(
         (0..np).map(|p| BaseParameter { columns: vec![(p, Poly::one())] }).collect();
     let (p_body, _) = parameter_vector(ctx, sym, pconsts, r, &names, &singles);
     let (b_body, base_names) = parameter_vector(ctx, sym, pconsts, r, &names, &y.base);
-    let mut text = regrouping_text("base parameters of Y", r, y, &base_names);
+    let mut text = regrouping_text("base parameters of Y", (sym, &names), r, y, &base_names);
     let std_names = &r.names;
     let full_rank = y.full_rank();
     let k_ty = quote!(&<Self as ::wip_runtime::Model<#nn>>::Constants<T>);
@@ -637,6 +656,7 @@ fn emit_regressor(
     let (rb_body, reduced_names) = parameter_vector(ctx, sym, pconsts, r, &names, &yr.base);
     text.push_str(&regrouping_text(
         "base parameters of the reduced regressor S^T Y",
+        (sym, &names),
         r,
         yr,
         &reduced_names,
@@ -658,6 +678,66 @@ fn emit_regressor(
         }
     });
     (out, text)
+}
+
+/// Y, Φ and Y_b from the Newton–Euler regressor's columns. Y is one program with q̈ read as the
+/// independent velocities' slot. Φ = M q̈_r + C(q, q̇) q̇_r + G needs the Christoffel C, which
+/// the recursion does not form; but `C(q, u) u` is the quadratic form `Σ c_ijk u_i u_j` with
+/// `c_ijk` symmetric in i, j, so `C(q, q̇) q̇_r` is its polarisation, `¼ [h(q̇ + q̇_r) −
+/// h(q̇ − q̇_r)]`, and `Φ = Y(q, 0, q̈_r) + ¼ [Y(q, q̇ + q̇_r, 0) − Y(q, q̇ − q̇_r, 0)]` (G cancels in
+/// the difference). Y_b is Y's base columns.
+fn recursive_regressor_bodies(
+    ctx: &Ctx<'_>,
+    d: &Derived,
+    consts: &mut ConstTable,
+    report: &mut Report,
+    columns: &[Vec<Poly>],
+    reps: &[usize],
+) -> (TokenStream, TokenStream, TokenStream) {
+    let n = d.n;
+    let np = columns.len();
+    let mut s = Scheduler::new(&d.sym, Level::State, consts).with_independent_velocities(n);
+    let mut entries = Vec::new();
+    for (p, col) in columns.iter().enumerate() {
+        for (k, e) in col.iter().enumerate() {
+            if !e.is_zero() {
+                entries.push((k, p, s.value(e)));
+            }
+        }
+    }
+    report.functions.push(("regressor", s.op_count()));
+    let code = ctx.instrs(&s.instrs);
+    let assign = matrix_assignments(ctx, &entries);
+    let (nn, npl, nbl) = (u(n), u(np), u(reps.len()));
+    let y = quote! {
+        // q̈ is read through the independent-velocity slot of the shared program layout.
+        let __wip_nu = __wip_qdd;
+        #code
+        let mut __wip_out = ::wip_runtime::__private::nalgebra::SMatrix::<T, #nn, #npl>::zeros();
+        #assign
+        __wip_out
+    };
+    let regressor = quote!(<Self as ::wip_runtime::Regressor<#nn, #npl, #nbl>>::regressor_with);
+    let phi = quote! {
+        let __wip_zero = ::wip_runtime::__private::nalgebra::SVector::<T, #nn>::zeros();
+        let __wip_plus = __wip_qd + __wip_qd_r;
+        let __wip_minus = __wip_qd - __wip_qd_r;
+        #regressor(__wip_k, __wip_q, &__wip_zero, __wip_qdd_r)
+            + (#regressor(__wip_k, __wip_q, &__wip_plus, &__wip_zero)
+                - #regressor(__wip_k, __wip_q, &__wip_minus, &__wip_zero))
+                * ::wip_runtime::__private::lit::<T>(0.25)
+    };
+    let picks = reps.iter().enumerate().map(|(i, &p)| {
+        let (i, p) = (u(i), u(p));
+        quote!(__wip_out.set_column(#i, &__wip_y.column(#p));)
+    });
+    let yb = quote! {
+        let __wip_y = #regressor(__wip_k, __wip_q, __wip_qd, __wip_qdd);
+        let mut __wip_out = ::wip_runtime::__private::nalgebra::SMatrix::<T, #nn, #nbl>::zeros();
+        #(#picks)*
+        __wip_out
+    };
+    (y, phi, yb)
 }
 
 /// The constraint classification in words (Remark 3.1).

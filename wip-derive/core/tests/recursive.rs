@@ -91,3 +91,45 @@ fn recursive_forms_equal_the_lagrangian_ones_for_every_model() {
         }
     }
 }
+
+#[test]
+fn newton_euler_regressor_times_standard_parameters_is_the_inverse_dynamics() {
+    let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+    let mut checked = 0;
+    for input in &models() {
+        let model = from_derive_input(input).unwrap_or_else(|_| panic!("{} checks", input.ident));
+        let d = derive(&model).unwrap_or_else(|_| panic!("{} derives", input.ident));
+        let Some(r) = &d.regressor else { continue };
+        let Some(columns) = &r.recursive else { continue };
+        checked += 1;
+        let n = d.n;
+        for _ in 0..3 {
+            let params: Vec<f64> =
+                (0..model.parameters.len()).map(|_| rng.uniform(0.2, 2.0)).collect();
+            let q: Vec<f64> = (0..n).map(|_| rng.uniform(-3.0, 3.0)).collect();
+            // q̇ then q̈: the regressor reads q̈ as the velocity atoms n + j.
+            let rates: Vec<f64> = (0..2 * n).map(|_| rng.uniform(-2.0, 2.0)).collect();
+            let env = Env { params: &params, q: &q, qd: &rates };
+            let standard: Vec<f64> = r.standard.iter().map(|p| d.sym.eval(p, &env)).collect();
+            let mut scale = 1.0f64;
+            let mut worst = 0.0f64;
+            for k in 0..n {
+                let y: f64 =
+                    columns.iter().zip(&standard).map(|(c, p)| d.sym.eval(&c[k], &env) * p).sum();
+                let mut tau =
+                    d.sym.eval(&d.coriolis_vector[k], &env) + d.sym.eval(&d.gravity[k], &env);
+                for j in 0..n {
+                    tau += d.sym.eval(&d.mass_matrix[k][j], &env) * rates[n + j];
+                }
+                scale = scale.max(tau.abs());
+                worst = worst.max((y - tau).abs());
+            }
+            assert!(
+                worst <= 1e-11 * scale,
+                "{}: Y P differs from M q̈ + C q̇ + G by {worst:e} (scale {scale:e})",
+                input.ident
+            );
+        }
+    }
+    assert!(checked >= 2, "only {checked} models have a Newton–Euler regressor");
+}

@@ -60,8 +60,9 @@ pub struct Derived {
     pub input_matrix: Vec<Vec<Poly>>,
     /// A(q), S(q), the classification and the reduced dynamics, when there are constraints.
     pub constrained: Option<constraints::ConstrainedDynamics>,
-    /// The linear-in-parameters form, for models derived fully expanded (see [`derive`]) and
-    /// within [`REGRESSOR_TERM_BUDGET`].
+    /// The linear-in-parameters form: expanded within [`REGRESSOR_TERM_BUDGET`], or from the
+    /// Newton–Euler recursion (see [`REGRESSOR_EXPANDED_M_TERMS`]); `None` only for constrained
+    /// models too large for the expanded form.
     pub regressor: Option<regressor::Regressor>,
     /// M and C q̇ + G by the symbolic composite-rigid-body and Newton–Euler recursions, every
     /// intermediate shared; the emitter keeps whichever form is cheaper.
@@ -71,6 +72,10 @@ pub struct Derived {
 /// Largest regressor (terms over all coefficients) that is emitted; long fully symbolic chains
 /// exceed it, and their dynamics are then not offered in linear-in-parameters form.
 pub const REGRESSOR_TERM_BUDGET: usize = 20_000;
+
+/// Largest expanded mass matrix (terms over all entries) whose regressor is derived in the
+/// expanded Lagrangian form; beyond it (the PUMA 560: 1244 terms) the Newton–Euler form is used.
+pub const REGRESSOR_EXPANDED_M_TERMS: usize = 600;
 
 fn internal(what: &str) -> constraints::ConstraintError {
     constraints::ConstraintError {
@@ -170,23 +175,41 @@ pub fn derive_with(model: &Model, mut sym: Sym) -> Result<Derived, constraints::
     );
     sym.inline_limit = inline_limit;
     let link_names: Vec<String> = model.links.iter().map(|l| l.name.to_string()).collect();
-    // Models large enough to need shared intermediates (long fully symbolic chains) would pay
-    // for the regressor with a second, equally large derivation; they go without it.
-    let regressor = (sym.inline_limit > 1)
-        .then(|| {
-            regressor::regressor(
-                &mut sym,
-                &kin,
-                &link_names,
-                &pseudo_inertias,
-                &gravity_vector,
-                n,
-                model.parameters.len(),
-                constrained.as_ref(),
-                REGRESSOR_TERM_BUDGET,
-            )
-        })
-        .flatten();
+    // Small models (and every constrained one, which needs the reduced form) get the regressor
+    // in the expanded Lagrangian form; the rest, whose expanded Christoffel symbols would be
+    // tens of thousands of terms, and those the expanded form turns out too large for, get it
+    // from the Newton–Euler recursion.
+    let m_terms: usize = mass_matrix.iter().flatten().map(Poly::len).sum();
+    let expanded =
+        sym.inline_limit > 1 && (m_terms <= REGRESSOR_EXPANDED_M_TERMS || constrained.is_some());
+    let mut regressor = if expanded {
+        regressor::regressor(
+            &mut sym,
+            model,
+            &kin,
+            &link_names,
+            &pseudo_inertias,
+            &gravity_vector,
+            n,
+            model.parameters.len(),
+            constrained.as_ref(),
+            REGRESSOR_TERM_BUDGET,
+        )
+    } else {
+        None
+    };
+    if regressor.is_none() && constrained.is_none() {
+        regressor = regressor::recursive_regressor(
+            &mut sym,
+            model,
+            &kin,
+            &frame_arguments,
+            &link_names,
+            &pseudo_inertias,
+            &gravity_vector,
+            n,
+        );
+    }
     if sym.overflowed() {
         return Err(internal("an exact rational overflowed i128 (very long decimal literals?)"));
     }

@@ -214,6 +214,10 @@ fn add_pseudo(sym: &mut Sym, a: &PseudoInertia, b: &PseudoInertia) -> PseudoIner
     out
 }
 
+/// For each link: the node its frame is rigidly attached to (`None`: the base) and the constant
+/// transform from that node's frame to the link's.
+type Anchors = Vec<(Option<usize>, Transform)>;
+
 /// The joint tree: one node per state-dependent elementary transform, in link order.
 fn nodes(
     sym: &mut Sym,
@@ -221,11 +225,9 @@ fn nodes(
     kin: &Kinematics,
     frame_arguments: &[FrameArgument],
     pseudo_inertias: &[PseudoInertia],
-) -> Vec<Node> {
+) -> (Vec<Node>, Anchors) {
     let mut nodes: Vec<Node> = Vec::new();
-    // For each link: the node its frame is rigidly attached to and the constant transform from
-    // that node's frame to the link's.
-    let mut anchors: Vec<(Option<usize>, Transform)> = Vec::with_capacity(model.links.len());
+    let mut anchors: Anchors = Vec::with_capacity(model.links.len());
     let mut e = 0;
     for (i, link) in model.links.iter().enumerate() {
         let (mut node, mut pending) = match link.parent {
@@ -259,7 +261,7 @@ fn nodes(
         }
         anchors.push((node, pending));
     }
-    nodes
+    (nodes, anchors)
 }
 
 /// The joint's motion subspace `s` (a unit twist) scaled by `x`.
@@ -291,75 +293,15 @@ pub fn recursive(
     gravity_vector: &[Poly; 3],
     n: usize,
 ) -> Recursive {
-    let nodes = nodes(sym, model, kin, frame_arguments, pseudo_inertias);
+    let (nodes, _) = nodes(sym, model, kin, frame_arguments, pseudo_inertias);
     let inertias: Vec<SpatialInertia> =
         nodes.iter().map(|nd| SpatialInertia::from_pseudo(sym, &nd.inertia)).collect();
 
-    // Newton–Euler, forward: twists and accelerations. Starting the base at −g puts gravity into
-    // every acceleration, so the wrenches carry G too.
-    let base_acceleration: Spatial = [
-        Poly::zero(),
-        Poly::zero(),
-        Poly::zero(),
-        sym.neg(&gravity_vector[0]),
-        sym.neg(&gravity_vector[1]),
-        sym.neg(&gravity_vector[2]),
-    ];
-    let mut twists: Vec<Spatial> = Vec::with_capacity(nodes.len());
-    let mut accelerations: Vec<Spatial> = Vec::with_capacity(nodes.len());
+    let (twists, accelerations) = forward(sym, &nodes, gravity_vector, None);
     let mut wrenches: Vec<Spatial> = Vec::with_capacity(nodes.len());
-    for (k, node) in nodes.iter().enumerate() {
-        let (vp, ap) = match node.parent {
-            Some(p) => (twists[p].clone(), accelerations[p].clone()),
-            None => (Spatial::default(), base_acceleration.clone()),
-        };
-        let mut rate = Poly::zero();
-        for (j, g) in node.gradient.iter().enumerate() {
-            if g.is_zero() {
-                continue;
-            }
-            let qd = sym.vel(j);
-            let t = sym.mul(g, &qd);
-            rate = sym.add(&rate, &t);
-        }
-        let rate = sym.share(rate);
-        let joint_twist = along_axis(node, &rate);
-        let vt = motion_to_child(sym, &node.x, &vp);
-        let mut v: Spatial = Default::default();
-        for i in 0..6 {
-            v[i] = sym.add(&vt[i], &joint_twist[i]);
-        }
-        let v = share6(sym, v);
-        // a = X a_parent + s ä + v ×ₘ (s ȧ), with ä = q̇ᵀ ∇²a q̇ when q̈ = 0.
-        let at = motion_to_child(sym, &node.x, &ap);
-        let w = cross(sym, &v[..3], &joint_twist[..3]);
-        let wl = cross(sym, &v[..3], &joint_twist[3..]);
-        let vl = cross(sym, &v[3..], &joint_twist[..3]);
-        let convective = along_axis(node, &node.convective);
-        let mut a: Spatial = Default::default();
-        for i in 0..3 {
-            a[i] = sym.add(&at[i], &w[i]);
-            a[i] = sym.add(&a[i], &convective[i]);
-            let lin = sym.add(&wl[i], &vl[i]);
-            a[3 + i] = sym.add(&at[3 + i], &lin);
-            a[3 + i] = sym.add(&a[3 + i], &convective[3 + i]);
-        }
-        let a = share6(sym, a);
-        // f = I a + v ×* (I v), with v ×* [n; f] = [ω × n + v × f; ω × f].
-        let ia = inertias[k].apply(sym, &a);
-        let iv = inertias[k].apply(sym, &v);
-        let wn = cross(sym, &v[..3], &iv[..3]);
-        let vf = cross(sym, &v[3..], &iv[3..]);
-        let wf = cross(sym, &v[..3], &iv[3..]);
-        let mut f: Spatial = Default::default();
-        for i in 0..3 {
-            f[i] = sym.add(&ia[i], &wn[i]);
-            f[i] = sym.add(&f[i], &vf[i]);
-            f[3 + i] = sym.add(&ia[3 + i], &wf[i]);
-        }
-        twists.push(v);
-        accelerations.push(a);
-        wrenches.push(share6(sym, f));
+    for k in 0..nodes.len() {
+        let f = body_wrench(sym, &inertias[k], &twists[k], &accelerations[k]);
+        wrenches.push(f);
     }
     // Backward: each node's wrench carries its subtree; the joint takes its axis component.
     let mut joint_forces = vec![Poly::zero(); nodes.len()];
@@ -438,4 +380,130 @@ fn generalized(sym: &mut Sym, nodes: &[Node], joint_forces: &[Poly], n: usize) -
         }
     }
     q
+}
+
+/// Newton–Euler's forward pass: every node's twist and acceleration. The base accelerates at
+/// −g, which puts gravity into every acceleration (and so into the wrenches). `qdd` holds the
+/// accelerations q̈ (as symbols), or `None` for q̈ = 0.
+fn forward(
+    sym: &mut Sym,
+    nodes: &[Node],
+    gravity_vector: &[Poly; 3],
+    qdd: Option<&[Poly]>,
+) -> (Vec<Spatial>, Vec<Spatial>) {
+    let base_acceleration: Spatial = [
+        Poly::zero(),
+        Poly::zero(),
+        Poly::zero(),
+        sym.neg(&gravity_vector[0]),
+        sym.neg(&gravity_vector[1]),
+        sym.neg(&gravity_vector[2]),
+    ];
+    let mut twists: Vec<Spatial> = Vec::with_capacity(nodes.len());
+    let mut accelerations: Vec<Spatial> = Vec::with_capacity(nodes.len());
+    for node in nodes {
+        let (vp, ap) = match node.parent {
+            Some(p) => (twists[p].clone(), accelerations[p].clone()),
+            None => (Spatial::default(), base_acceleration.clone()),
+        };
+        let mut rate = Poly::zero();
+        let mut second = node.convective.clone();
+        for (j, g) in node.gradient.iter().enumerate() {
+            if g.is_zero() {
+                continue;
+            }
+            let qd = sym.vel(j);
+            let t = sym.mul(g, &qd);
+            rate = sym.add(&rate, &t);
+            if let Some(qdd) = qdd {
+                let t = sym.mul(g, &qdd[j]);
+                second = sym.add(&second, &t);
+            }
+        }
+        let rate = sym.share(rate);
+        let second = sym.share(second);
+        let joint_twist = along_axis(node, &rate);
+        let vt = motion_to_child(sym, &node.x, &vp);
+        let mut v: Spatial = Default::default();
+        for i in 0..6 {
+            v[i] = sym.add(&vt[i], &joint_twist[i]);
+        }
+        let v = share6(sym, v);
+        // a = X a_parent + s ä + v ×ₘ (s ȧ), ä = ∇a · q̈ + q̇ᵀ ∇²a q̇.
+        let at = motion_to_child(sym, &node.x, &ap);
+        let w = cross(sym, &v[..3], &joint_twist[..3]);
+        let wl = cross(sym, &v[..3], &joint_twist[3..]);
+        let vl = cross(sym, &v[3..], &joint_twist[..3]);
+        let joint_acceleration = along_axis(node, &second);
+        let mut a: Spatial = Default::default();
+        for i in 0..3 {
+            a[i] = sym.add(&at[i], &w[i]);
+            a[i] = sym.add(&a[i], &joint_acceleration[i]);
+            let lin = sym.add(&wl[i], &vl[i]);
+            a[3 + i] = sym.add(&at[3 + i], &lin);
+            a[3 + i] = sym.add(&a[3 + i], &joint_acceleration[3 + i]);
+        }
+        twists.push(v);
+        accelerations.push(share6(sym, a));
+    }
+    (twists, accelerations)
+}
+
+/// A body's wrench `f = I a + v ×* (I v)`, with `v ×* [n; f] = [ω × n + v × f; ω × f]`.
+fn body_wrench(sym: &mut Sym, inertia: &SpatialInertia, v: &Spatial, a: &Spatial) -> Spatial {
+    let ia = inertia.apply(sym, a);
+    let iv = inertia.apply(sym, v);
+    let wn = cross(sym, &v[..3], &iv[..3]);
+    let vf = cross(sym, &v[3..], &iv[3..]);
+    let wf = cross(sym, &v[..3], &iv[3..]);
+    let mut f: Spatial = Default::default();
+    for i in 0..3 {
+        f[i] = sym.add(&ia[i], &wn[i]);
+        f[i] = sym.add(&f[i], &vf[i]);
+        f[3 + i] = sym.add(&ia[3 + i], &wf[i]);
+    }
+    share6(sym, f)
+}
+
+/// The columns of the regressor `Y(q, q̇, q̈)` by Newton–Euler: column `(l, p)` is the joint
+/// force that link `l`'s standard parameter `p` alone produces, `unit_inertias[l][p]` being the
+/// pseudo-inertia of that parameter at one (in the link's frame). The accelerations q̈ are the
+/// velocity atoms `n + j`. Every column is linear in the parameters by construction (Newton–Euler
+/// is linear in each body's inertia), and costs one body wrench and its way up to the base.
+pub fn regressor_columns(
+    sym: &mut Sym,
+    model: &Model,
+    kin: &Kinematics,
+    frame_arguments: &[FrameArgument],
+    unit_inertias: &[Vec<PseudoInertia>],
+    gravity_vector: &[Poly; 3],
+    n: usize,
+) -> Vec<Vec<Poly>> {
+    let zero: Vec<PseudoInertia> = vec![Default::default(); model.links.len()];
+    let (nodes, anchors) = nodes(sym, model, kin, frame_arguments, &zero);
+    let qdd: Vec<Poly> = (0..n).map(|j| sym.vel(n + j)).collect();
+    let (twists, accelerations) = forward(sym, &nodes, gravity_vector, Some(&qdd));
+    let mut columns = Vec::new();
+    for (l, units) in unit_inertias.iter().enumerate() {
+        for unit in units {
+            let Some(k) = anchors[l].0 else {
+                columns.push(vec![Poly::zero(); n]);
+                continue;
+            };
+            let moved = congruence(sym, &anchors[l].1, unit);
+            let inertia = SpatialInertia::from_pseudo(sym, &moved);
+            let mut f = body_wrench(sym, &inertia, &twists[k], &accelerations[k]);
+            let mut joint_forces = vec![Poly::zero(); nodes.len()];
+            joint_forces[k] = project(&nodes[k], &f);
+            let mut j = k;
+            while let Some(p) = nodes[j].parent {
+                f = force_to_parent(sym, &nodes[j].x, &f);
+                f = share6(sym, f);
+                joint_forces[p] = project(&nodes[p], &f);
+                j = p;
+            }
+            columns.push(generalized(sym, &nodes, &joint_forces, n));
+        }
+    }
+    columns
 }

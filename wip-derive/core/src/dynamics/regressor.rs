@@ -17,20 +17,25 @@
 //! is a new independent column. Keeping the earliest independent columns is the classical choice
 //! (a child's parameters are regrouped into its parent's; Khalil & Dombre, "Modeling,
 //! Identification and Control of Robots", 2002, §12.5). Every coefficient is then exact by
-//! construction, with no numerical guess to verify, but elimination only divides by pivots that
-//! are parameter monomials (the only divisions the algebra has), and two different state
-//! monomials are taken as independent functions, which misses identities such as `sin 2q = 2 sin q
-//! cos q`. Either limit leaves a column in the base set that is in fact dependent; the numerical
+//! construction, with no numerical guess to verify. Pivots that are parameter sums are handled
+//! fraction-free, and a rule whose divisor is a sum divides by it as a once-per-parameter-set
+//! constant. Two different state monomials are taken as independent functions, which misses
+//! identities such as `sin 2q = 2 sin q cos q` (and any identity hidden inside a shared
+//! intermediate): that leaves a column in the base set that is in fact dependent; the numerical
 //! rank check at seeded random states and fields finds it, and it is reported and
 //! `BASE_FULL_RANK` is false, rather than a regrouping emitted that might be wrong.
+//!
+//! Models too large for the expanded form get Y from the Newton–Euler recursion and their base
+//! parameters from the energy model ([`recursive_regressor`]).
 
 use std::collections::BTreeMap;
 
 use super::constraints::{substitute_velocities, ConstrainedDynamics};
 use super::kinematics::Kinematics;
-use super::{christoffel, gravity, mass_matrix};
+use super::{christoffel, gravity, mass_matrix, recursive, FrameArgument, PseudoInertia};
+use crate::model::Model;
 use crate::sym::eval::Env;
-use crate::sym::{Mono, Poly, Rational, Sym};
+use crate::sym::{Angle, Atom, Mono, Poly, Rational, Sym};
 
 /// Names of the ten standard parameters of a link, in order.
 pub const STANDARD: [&str; 10] =
@@ -82,6 +87,9 @@ pub struct Regressor {
     /// Ȳ(q, ν, ν̇) = Sᵀ Y(q, Sν, Sν̇ + Ṡν) and its base parameters, for constrained models; `c`
     /// holds ν (velocity atoms `n + κ`).
     pub reduced: Option<LinearForm>,
+    /// For models too large for the expanded form: Y's columns `[p][k]` from the Newton–Euler
+    /// recursion, q̈ as the velocity atoms `n + j`; `full` then holds only the base parameters.
+    pub recursive: Option<Vec<Vec<Poly>>>,
 }
 
 /// Splits `p`, linear in the atoms `ids` (parameter atoms), into their coefficients.
@@ -102,6 +110,7 @@ fn coefficients(sym: &mut Sym, p: &Poly, ids: &[u32]) -> Vec<Poly> {
 #[allow(clippy::too_many_arguments)] // each is a distinct product of the derivation so far
 pub fn regressor(
     sym: &mut Sym,
+    model: &Model,
     kin: &Kinematics,
     links: &[String],
     j_fields: &[[[Poly; 4]; 4]],
@@ -116,32 +125,8 @@ pub fn regressor(
     // Fresh symbols P, as parameter atoms beyond the fields.
     let atoms: Vec<Poly> = (0..np).map(|i| sym.param(n_fields + i)).collect();
     let ids: Vec<u32> = atoms.iter().map(|p| p.terms()[0].0[0].0).collect();
-    let half = Rational::new(1, 2)?;
-    let mut j_sym = Vec::with_capacity(nl);
-    for l in 0..nl {
-        let p = &atoms[10 * l..10 * l + 10];
-        // I (about the origin, tensor convention) → Σ = tr(I)/2 E − I.
-        let tensor = [[&p[4], &p[7], &p[8]], [&p[7], &p[5], &p[9]], [&p[8], &p[9], &p[6]]];
-        let tr = {
-            let s = sym.add(&p[4], &p[5]);
-            let s = sym.add(&s, &p[6]);
-            sym.scale(&s, half)
-        };
-        let mut j: [[Poly; 4]; 4] = Default::default();
-        for a in 0..3 {
-            for b in 0..3 {
-                let mut e = sym.neg(tensor[a][b]);
-                if a == b {
-                    e = sym.add(&e, &tr);
-                }
-                j[a][b] = e;
-            }
-            j[a][3] = p[1 + a].clone();
-            j[3][a] = p[1 + a].clone();
-        }
-        j[3][3] = p[0].clone();
-        j_sym.push(j);
-    }
+    let j_sym: Vec<PseudoInertia> =
+        (0..nl).map(|l| standard_pseudo_inertia(sym, &atoms[10 * l..10 * l + 10])).collect();
     let m = mass_matrix::mass_matrix(sym, kin, &j_sym, n);
     let ch = christoffel::christoffel_symbols(sym, &m);
     let c = christoffel::coriolis_matrix(sym, &ch);
@@ -161,9 +146,58 @@ pub fn regressor(
     if size > budget {
         return None;
     }
-    // The standard parameters from the fields: m = J33, m c = J[0..3][3], I = tr(Σ) E − Σ.
-    let mut standard = Vec::with_capacity(np);
-    let mut names = Vec::with_capacity(np);
+    let (names, standard) = standard_parameters(sym, j_fields, links);
+    // The energy model gives the same regrouping exactly (see [`recursive_regressor`]) and, being
+    // derived without shared intermediates, misses none; Y's own elimination is the fallback.
+    let known = constrained.is_none().then(|| {
+        let mut esym = Sym::new();
+        esym.inline_limit = usize::MAX;
+        esym.term_cap = ENERGY_TERM_CAP;
+        energy_base(&mut esym, sym, model, nl, n)
+    });
+    let full = linear_form_with(sym, ym, yc, yg, n, 0, n_fields, known.flatten());
+    let reduced = constrained.map(|cd| {
+        let (m, c, g) = reduce(sym, &full, cd, n);
+        linear_form(sym, m, c, g, n, n, n_fields)
+    });
+    Some(Regressor { names, standard, full, reduced, recursive: None })
+}
+
+/// `J(π)` for a link's ten standard parameters `p` (symbols or numbers): `Σ = tr(I)/2 E − I`
+/// with I the inertia tensor about the origin, `h = m c`, `J = [Σ h; hᵀ m]`.
+fn standard_pseudo_inertia(sym: &mut Sym, p: &[Poly]) -> PseudoInertia {
+    let half = Rational::new(1, 2).expect("one half is a rational");
+    let tensor = [[&p[4], &p[7], &p[8]], [&p[7], &p[5], &p[9]], [&p[8], &p[9], &p[6]]];
+    let tr = {
+        let s = sym.add(&p[4], &p[5]);
+        let s = sym.add(&s, &p[6]);
+        sym.scale(&s, half)
+    };
+    let mut j: PseudoInertia = Default::default();
+    for a in 0..3 {
+        for b in 0..3 {
+            let mut e = sym.neg(tensor[a][b]);
+            if a == b {
+                e = sym.add(&e, &tr);
+            }
+            j[a][b] = e;
+        }
+        j[a][3] = p[1 + a].clone();
+        j[3][a] = p[1 + a].clone();
+    }
+    j[3][3] = p[0].clone();
+    j
+}
+
+/// The standard parameters' names and values from the fields: m = J33, m c = J[0..3][3],
+/// I = tr(Σ) E − Σ.
+fn standard_parameters(
+    sym: &mut Sym,
+    j_fields: &[PseudoInertia],
+    links: &[String],
+) -> (Vec<String>, Vec<Poly>) {
+    let mut standard = Vec::with_capacity(10 * j_fields.len());
+    let mut names = Vec::with_capacity(10 * j_fields.len());
     for (l, j) in j_fields.iter().enumerate() {
         let tr = {
             let s = sym.add(&j[0][0], &j[1][1]);
@@ -189,12 +223,199 @@ pub fn regressor(
         ]);
         names.extend(STANDARD.iter().map(|s| format!("{}.{s}", links[l])));
     }
-    let full = linear_form(sym, ym, yc, yg, n, 0, n_fields);
-    let reduced = constrained.map(|cd| {
-        let (m, c, g) = reduce(sym, &full, cd, n);
-        linear_form(sym, m, c, g, n, n, n_fields)
-    });
-    Some(Regressor { names, standard, full, reduced })
+    (names, standard)
+}
+
+/// The regressor of a model too large for the expanded form: Y's columns by the symbolic
+/// Newton–Euler recursion (every intermediate shared, [`recursive::regressor_columns`]), and the
+/// base parameters from the energy model instead of Y. The total energy is linear in P too,
+/// `K + P = Σ_p h_p(q, q̇) P_p`, and by the power balance `q̇ᵀ Y_p = d/dt h_p`, so a combination
+/// of Y's columns vanishes exactly when the same combination of the h_p is a constant
+/// (Gautier & Khalil, "Direct calculation of minimum set of inertial parameters of serial
+/// robots", IEEE Trans. Robotics and Automation 6(3), 1990). The h_p need no Christoffel symbols,
+/// so they are small enough to derive fully expanded (in a context of their own, with no shared
+/// intermediates, so that the polynomials are canonical), where [`group`] eliminates them exactly; the coefficients, parameter-only, are carried over into `sym`. The
+/// numerical rank check runs on the recursive Y itself.
+#[allow(clippy::too_many_arguments)] // each is a distinct product of the derivation so far
+pub fn recursive_regressor(
+    sym: &mut Sym,
+    model: &Model,
+    kin: &Kinematics,
+    frame_arguments: &[FrameArgument],
+    links: &[String],
+    j_fields: &[PseudoInertia],
+    gravity_vector: &[Poly; 3],
+    n: usize,
+) -> Option<Regressor> {
+    let n_fields = model.parameters.len();
+    let unit = |sym: &mut Sym, i: usize| -> PseudoInertia {
+        let p: Vec<Poly> =
+            (0..10).map(|k| if k == i { Poly::one() } else { Poly::zero() }).collect();
+        standard_pseudo_inertia(sym, &p)
+    };
+    let units: Vec<Vec<PseudoInertia>> =
+        (0..j_fields.len()).map(|_| (0..10).map(|i| unit(sym, i)).collect()).collect();
+    let inline_limit = sym.inline_limit;
+    sym.inline_limit = 1;
+    let columns =
+        recursive::regressor_columns(sym, model, kin, frame_arguments, &units, gravity_vector, n);
+    sym.inline_limit = inline_limit;
+
+    // The energy model, expanded without any shared intermediate: inside one, sin² + cos² = 1
+    // could not cancel against the terms outside it, and an energy that does not depend on a
+    // joint would still seem to.
+    let mut esym = Sym::new();
+    esym.inline_limit = usize::MAX;
+    esym.term_cap = ENERGY_TERM_CAP;
+    let (base, unidentifiable) = match energy_base(&mut esym, sym, model, j_fields.len(), n) {
+        Some(found) => found,
+        // Too large to expand (long trees about arbitrary axes): the recursive columns
+        // themselves, eliminated as they are; what their shared intermediates hide, the
+        // numerical check reports.
+        None => group(sym, &columns),
+    };
+    let (names, standard) = standard_parameters(sym, j_fields, links);
+    let reps: Vec<usize> = base.iter().map(|b| b.columns[0].0).collect();
+    let rows = sample_recursive(sym, &columns, &reps, n, n_fields);
+    let dependent = dependent_columns(&rows, reps.len()).into_iter().map(|i| reps[i]).collect();
+    let full = LinearForm {
+        m: Vec::new(),
+        c: Vec::new(),
+        g: vec![Vec::new(); n],
+        base,
+        unidentifiable,
+        dependent,
+    };
+    Some(Regressor { names, standard, full, reduced: None, recursive: Some(columns) })
+}
+
+/// Largest polynomial the expanded energy model may build (see [`Sym::term_cap`]).
+const ENERGY_TERM_CAP: usize = 20_000;
+
+/// The base parameters (coefficients carried into `sym`) and the zero columns from the links'
+/// energies, derived expanded in `esym`; `None` when they exceed its term cap.
+fn energy_base(
+    esym: &mut Sym,
+    sym: &mut Sym,
+    model: &Model,
+    nl: usize,
+    n: usize,
+) -> Option<(Vec<BaseParameter>, Vec<usize>)> {
+    let unit = |sym: &mut Sym, i: usize| -> PseudoInertia {
+        let p: Vec<Poly> =
+            (0..10).map(|k| if k == i { Poly::one() } else { Poly::zero() }).collect();
+        standard_pseudo_inertia(sym, &p)
+    };
+    let ekin = Kinematics::build(esym, model)?;
+    let mut eg: [Poly; 3] = Default::default();
+    for (g, e) in eg.iter_mut().zip(&model.gravity) {
+        *g = esym.from_expr(e)?;
+    }
+    let zero: Vec<PseudoInertia> = vec![Default::default(); nl];
+    let half = Rational::new(1, 2)?;
+    let mut energies = Vec::with_capacity(10 * nl);
+    for l in 0..nl {
+        for i in 0..10 {
+            let mut js = zero.clone();
+            js[l] = unit(esym, i);
+            let m = mass_matrix::mass_matrix(esym, &ekin, &js, n);
+            let mut h = gravity::potential_energy(esym, &ekin, &js, &eg);
+            for (j, row) in m.iter().enumerate() {
+                for (k, e) in row.iter().enumerate() {
+                    if e.is_zero() {
+                        continue;
+                    }
+                    let (vj, vk) = (esym.vel(j), esym.vel(k));
+                    let t = esym.mul(e, &vj);
+                    let t = esym.mul(&t, &vk);
+                    let t = esym.scale(&t, half);
+                    h = esym.add(&h, &t);
+                }
+            }
+            // Modulo constants: a constant energy contributes nothing to the equations.
+            let state: Vec<_> = h
+                .terms()
+                .iter()
+                .filter(|(m, _)| m.iter().any(|&(a, _)| !esym.atom(a).is_parameter_only()))
+                .cloned()
+                .collect();
+            energies.push(vec![Poly::from_reduced_terms(state)]);
+            if esym.exceeded() || esym.overflowed() {
+                return None;
+            }
+        }
+    }
+    let (ebase, unidentifiable) = group(esym, &energies);
+    if esym.exceeded() || esym.overflowed() {
+        return None;
+    }
+    let mut base = Vec::with_capacity(ebase.len());
+    for b in &ebase {
+        let mut cols = Vec::with_capacity(b.columns.len());
+        for (p, k) in &b.columns {
+            cols.push((*p, transfer(esym, sym, k)?));
+        }
+        base.push(BaseParameter { columns: cols });
+    }
+    Some((base, unidentifiable))
+}
+
+/// A parameter-only polynomial of `from` rebuilt in `to` (intermediates expanded).
+fn transfer(from: &Sym, to: &mut Sym, p: &Poly) -> Option<Poly> {
+    let mut acc = Poly::zero();
+    for (m, c) in p.terms() {
+        let mut term = Poly::constant(*c);
+        for &(a, e) in m {
+            let x = match &from.atom(a).atom {
+                Atom::Param(i) => to.param(*i),
+                Atom::Pi => to.pi(),
+                Atom::Sin(Angle::Constant(q)) => {
+                    let q = transfer(from, to, q)?;
+                    to.sin_cos(&q)?.0
+                }
+                Atom::Cos(Angle::Constant(q)) => {
+                    let q = transfer(from, to, q)?;
+                    to.sin_cos(&q)?.1
+                }
+                Atom::Var(v) => transfer(from, to, &from.vars()[*v as usize].def)?,
+                _ => return None,
+            };
+            let x = to.pow(&x, e.unsigned_abs());
+            let x = if e < 0 { parameter_reciprocal(to, &x)? } else { x };
+            term = to.mul(&term, &x);
+        }
+        acc = to.add(&acc, &term);
+    }
+    Some(acc)
+}
+
+/// The recursive Y's columns `cols` at seeded random states (q̈ as velocity atoms `n + j`) with
+/// the fields at seeded random values in [0.5, 1.5]: one row per equation and sample.
+fn sample_recursive(
+    sym: &Sym,
+    columns: &[Vec<Poly>],
+    cols: &[usize],
+    n: usize,
+    n_fields: usize,
+) -> Vec<Vec<f64>> {
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let params: Vec<f64> = (0..n_fields).map(|_| 0.5 + next()).collect();
+    let mut rows = Vec::new();
+    for _ in 0..(3 * cols.len() / n.max(1) + 4) {
+        let q: Vec<f64> = (0..n).map(|_| -2.0 + 4.0 * next()).collect();
+        let qd: Vec<f64> = (0..2 * n).map(|_| -2.0 + 4.0 * next()).collect();
+        let env = Env { params: &params, q: &q, qd: &qd };
+        for k in 0..n {
+            rows.push(cols.iter().map(|&p| sym.eval(&columns[p][k], &env)).collect());
+        }
+    }
+    rows
 }
 
 /// Groups the columns of `Y = Σ m a + Σ c v + g` into base parameters and checks the result
@@ -208,6 +429,21 @@ fn linear_form(
     n: usize,
     vel_offset: usize,
     n_fields: usize,
+) -> LinearForm {
+    linear_form_with(sym, m, c, g, n, vel_offset, n_fields, None)
+}
+
+/// As [`linear_form`], with the base parameters already found (from the energy model).
+#[allow(clippy::too_many_arguments)] // the pieces of a linear form and where they came from
+fn linear_form_with(
+    sym: &mut Sym,
+    m: Vec<Vec<Vec<Poly>>>,
+    c: Vec<Vec<Vec<Poly>>>,
+    g: Vec<Vec<Poly>>,
+    n: usize,
+    vel_offset: usize,
+    n_fields: usize,
+    known: Option<(Vec<BaseParameter>, Vec<usize>)>,
 ) -> LinearForm {
     let np = g.first().map_or(0, Vec::len);
     // Column signatures: the accelerations and velocities are free, so each coefficient is an
@@ -225,7 +461,10 @@ fn linear_form(
             v
         })
         .collect();
-    let (base, unidentifiable) = group(sym, &cols);
+    let (base, unidentifiable) = match known {
+        Some(found) => found,
+        None => group(sym, &cols),
+    };
     let mut form = LinearForm { m, c, g, base, unidentifiable, dependent: Vec::new() };
     let reps: Vec<usize> = form.base.iter().map(|b| b.columns[0].0).collect();
     let rows = sample_columns(sym, &form, &reps, n, vel_offset, n_fields);
@@ -353,21 +592,66 @@ fn scale_all<K: Ord>(sym: &mut Sym, v: &mut BTreeMap<K, Poly>, f: &Poly) {
     }
 }
 
-/// An independent column, reduced and normalised: `vector[key] = 1`, and `vector` is
-/// `Σ combination_i column_i`.
+/// An independent column, reduced: `vector[key] = scale` (one when the pivot was a monomial and
+/// the column was normalised by it; otherwise the parameter-only sum it could not be divided by),
+/// and `vector` is `Σ combination_i column_i`.
 struct Pivot {
     key: (usize, Mono),
     vector: Coordinates,
     combination: BTreeMap<usize, Poly>,
+    scale: Poly,
+}
+
+/// `v ← s · v` unless `s` is one.
+fn scale_unless_one<K: Ord>(sym: &mut Sym, v: &mut BTreeMap<K, Poly>, s: &Poly) {
+    if s.as_constant().is_some_and(|c| c.is_one()) {
+        return;
+    }
+    scale_all(sym, v, s);
+}
+
+/// `1 / p` for a parameter-only `p`: a monomial inverts directly; a sum becomes a shared
+/// intermediate first (computed once per parameter set, like every other constant).
+fn parameter_reciprocal(sym: &mut Sym, p: &Poly) -> Option<Poly> {
+    if let Some(r) = sym.recip(p) {
+        return Some(r);
+    }
+    let v = sym.make_var(p.clone());
+    sym.recip(&v)
 }
 
 /// Exact elimination over the columns in order (see the module docs): the base parameters, in
-/// the order of their columns, and the zero columns. A column whose reduced coordinates are all
-/// sums cannot be a pivot (nothing to divide by); it is retried after the others, since a later
-/// column may span the same direction with a monomial pivot (`column_a = (r^2 + d^2/4) column_b`
-/// regroups a into b). A rational overflow leaves every non-zero column a base parameter of its
-/// own (correct, not minimal; the numerical check then reports it) and the context as it was.
+/// the order of their columns, and the zero columns. A column is normalised by a monomial pivot
+/// when it has one; a column whose reduced coordinates are all sums is first retried after the
+/// others (a later column may span the same direction with a monomial pivot, `column_a = (r^2 +
+/// d^2/4) column_b` regroups a into b, which keeps the rules free of divisions), and then
+/// becomes a fraction-free pivot: later columns are reduced as `scale · v − v[key] · pivot`, and
+/// a column found dependent divides its combination by its own (parameter-only, non-zero)
+/// coefficient. A rational overflow leaves every non-zero column a base parameter of its own
+/// (correct, not minimal; the numerical check then reports it) and the context as it was.
 pub fn group(sym: &mut Sym, cols: &[Vec<Poly>]) -> (Vec<BaseParameter>, Vec<usize>) {
+    // Fraction-free steps multiply whole columns by sums, which can grow without bound; past a
+    // cap they are abandoned for the elimination without them.
+    let (cap, exceeded) = (sym.term_cap, sym.exceeded());
+    sym.term_cap = cap.min(FRACTION_FREE_TERM_CAP);
+    let found = group_with(sym, cols, true);
+    let grew = !exceeded && sym.exceeded();
+    sym.term_cap = cap;
+    if grew {
+        sym.clear_exceeded();
+        return group_with(sym, cols, false);
+    }
+    found
+}
+
+/// Largest polynomial a fraction-free elimination step may build.
+const FRACTION_FREE_TERM_CAP: usize = 4_000;
+
+fn group_with(
+    sym: &mut Sym,
+    cols: &[Vec<Poly>],
+    fraction_free: bool,
+) -> (Vec<BaseParameter>, Vec<usize>) {
     let overflowed = sym.overflowed();
     let mut pivots: Vec<Pivot> = Vec::new();
     let mut base: Vec<BaseParameter> = Vec::new();
@@ -383,19 +667,27 @@ pub fn group(sym: &mut Sym, cols: &[Vec<Poly>]) -> (Vec<BaseParameter>, Vec<usiz
         let mut combination = BTreeMap::from([(p, Poly::one())]);
         for piv in &pivots {
             if let Some(f) = v.get(&piv.key).cloned() {
+                scale_unless_one(sym, &mut v, &piv.scale);
+                scale_unless_one(sym, &mut combination, &piv.scale);
                 sub_scaled(sym, &mut v, &f, &piv.vector);
                 sub_scaled(sym, &mut combination, &f, &piv.combination);
             }
         }
         if v.is_empty() {
-            // Σ combination_i column_i = 0 with combination_p = 1, so column_p = −Σ_{i≠p}
-            // combination_i column_i and P_p regroups into each P_i with −combination_i (the
+            // Σ combination_i column_i = 0, so column_p = −Σ_{i≠p} (combination_i /
+            // combination_p) column_i and P_p regroups into each P_i with that coefficient (the
             // pivots' combinations only hold base columns).
+            let own = combination.get(&p).cloned().unwrap_or_else(Poly::one);
+            let Some(inv) = parameter_reciprocal(sym, &own) else {
+                base.push(BaseParameter { columns: vec![(p, Poly::one())] });
+                continue;
+            };
             for (i, k) in &combination {
                 if *i == p {
                     continue;
                 }
                 let k = sym.neg(k);
+                let k = sym.mul(&k, &inv);
                 if let Some(b) = base.iter_mut().find(|b| b.columns[0].0 == *i) {
                     b.columns.push((p, k));
                 }
@@ -407,15 +699,22 @@ pub fn group(sym: &mut Sym, cols: &[Vec<Poly>]) -> (Vec<BaseParameter>, Vec<usiz
             Some((key, inv)) => {
                 scale_all(sym, &mut v, &inv);
                 scale_all(sym, &mut combination, &inv);
-                pivots.push(Pivot { key, vector: v, combination });
+                pivots.push(Pivot { key, vector: v, combination, scale: Poly::one() });
             }
             None if !retried => {
                 queue.push_back((p, true));
                 continue;
             }
-            // Stays out of the pivots: columns depending on it stay in the base set, and the
-            // numerical check reports them.
-            None => {}
+            None if !fraction_free => {}
+            None => {
+                // The shortest sum as the pivot keeps the fraction-free products small.
+                let (key, x) = v
+                    .iter()
+                    .min_by_key(|(_, x)| x.len())
+                    .map(|(k, x)| (k.clone(), x.clone()))
+                    .expect("v is not empty");
+                pivots.push(Pivot { key, vector: v, combination, scale: x });
+            }
         }
         base.push(BaseParameter { columns: vec![(p, Poly::one())] });
     }
@@ -576,9 +875,10 @@ mod tests {
     }
 
     #[test]
-    fn a_dependency_that_cannot_be_divided_out_is_reported() {
-        // column 1 = column 0 / (a + b): neither column has a monomial coordinate, so both stay,
-        // and the numerical check must say the pair is rank-deficient.
+    fn a_dependency_with_a_sum_as_divisor_is_regrouped_fraction_free() {
+        // column 1 = column 0 / (a + b): neither column has a monomial coordinate, so column 0
+        // becomes a fraction-free pivot and column 1 regroups into it with coefficient
+        // 1 / (a + b), held as (a + b) / v with v = (a + b)² a once-per-parameter-set constant.
         let mut sym = Sym::new();
         let [a, b, s, c] = atoms(&mut sym);
         let ab = sym.add(&a, &b);
@@ -586,9 +886,13 @@ mod tests {
         let col0 = sym.mul(&ab2, &s);
         let col1 = sym.mul(&ab, &s);
         let f = form(&mut sym, vec![col0, col1, c]);
-        assert_eq!(f.base.len(), 3);
-        assert_eq!(f.dependent, vec![1]);
-        assert!(!f.full_rank());
+        assert_eq!(f.base.len(), 2);
+        assert!(f.full_rank());
+        let rule = &f.base[0].columns;
+        assert_eq!(rule.iter().map(|(p, _)| *p).collect::<Vec<_>>(), vec![0, 1]);
+        let env = Env { params: &[0.3, 0.9], q: &[0.4], qd: &[] };
+        let k = sym.eval(&rule[1].1, &env);
+        assert!((k - 1.0 / 1.2).abs() < 1e-14, "coefficient {k}, want 1/(a + b)");
     }
 
     #[test]

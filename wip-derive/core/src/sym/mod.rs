@@ -116,6 +116,11 @@ pub struct Sym {
     var_index: HashMap<Poly, AtomId>,
     /// Largest number of terms a shared quantity may have before it becomes a `Var`.
     pub inline_limit: usize,
+    /// Largest number of terms a sum or product may have; beyond it the result is zero and
+    /// [`Sym::exceeded`] is set, so a derivation that is only worth doing when small can give up
+    /// early instead of growing without bound (unlimited by default).
+    pub term_cap: usize,
+    exceeded: bool,
     overflowed: bool,
 }
 
@@ -235,6 +240,8 @@ impl Sym {
             derivatives: HashMap::new(),
             var_index: HashMap::new(),
             inline_limit: 6,
+            term_cap: usize::MAX,
+            exceeded: false,
             overflowed: false,
         }
     }
@@ -258,6 +265,16 @@ impl Sym {
     /// the caller must report an internal error.
     pub fn overflowed(&self) -> bool {
         self.overflowed
+    }
+
+    /// `true` if some sum or product would have exceeded [`Sym::term_cap`].
+    pub fn exceeded(&self) -> bool {
+        self.exceeded
+    }
+
+    /// Forgets that [`Sym::term_cap`] was exceeded.
+    pub(crate) fn clear_exceeded(&mut self) {
+        self.exceeded = false;
     }
 
     pub(crate) fn mark_overflow(&mut self) {
@@ -402,6 +419,10 @@ impl Sym {
         if b.is_zero() {
             return a.clone();
         }
+        if a.len() + b.len() > self.term_cap {
+            self.exceeded = true;
+            return Poly::zero();
+        }
         let mut out = Vec::with_capacity(a.len() + b.len());
         let (mut i, mut j) = (0, 0);
         while i < a.terms.len() && j < b.terms.len() {
@@ -459,6 +480,10 @@ impl Sym {
         if a.is_zero() || b.is_zero() {
             return Poly::zero();
         }
+        if a.len().saturating_mul(b.len()) > self.term_cap {
+            self.exceeded = true;
+            return Poly::zero();
+        }
         let mut raw = Vec::with_capacity(a.len() * b.len());
         for (ma, ca) in &a.terms {
             for (mb, cb) in &b.terms {
@@ -499,9 +524,9 @@ impl Sym {
         let [(m, c)] = a.terms.as_slice() else {
             return None;
         };
-        if m.iter()
-            .any(|&(id, _)| !matches!(self.atoms[id as usize].atom, Atom::Param(_) | Atom::Pi))
-        {
+        // Any parameter-only atom (a field, π, the sine of a constant angle, a parameter-only
+        // intermediate) is a number once per parameter set, and so may be divided by.
+        if m.iter().any(|&(id, _)| !self.atoms[id as usize].is_parameter_only()) {
             return None;
         }
         let inv: Mono = m.iter().map(|&(id, e)| (id, -e)).collect();
