@@ -821,15 +821,26 @@ fn mass_matrix_program(
     )
 }
 
-/// `C(q, q̇) q̇ + G(q)` in one program: from the Newton–Euler recursion, or from the Christoffel
-/// symbols (weighted by `(2 − δ_ij) q̇_i q̇_j`) plus the gravity polynomials, sharing what the two
-/// have in common.
+/// What a velocity-product program computes.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Program {
+    /// `C q̇` from the Christoffel symbols.
+    Coriolis,
+    /// `C q̇ + G` from the Christoffel symbols and the gravity polynomials.
+    Christoffel,
+    /// `C q̇ + G` from the Newton–Euler recursion.
+    NewtonEuler,
+}
+
+/// `C(q, q̇) q̇` (+ `G(q)`) in one program: from the Newton–Euler recursion, or from the
+/// Christoffel symbols weighted by `(2 − δ_ij) q̇_i q̇_j` (plus the gravity polynomials, sharing
+/// what the two have in common).
 fn nonlinear_effects_program(
     ctx: &Ctx<'_>,
     sym: &crate::sym::Sym,
     consts: &mut ConstTable,
     d: &Derived,
-    newton_euler: bool,
+    program: Program,
 ) -> (TokenStream, OpCount) {
     let n = d.n;
     let nn = u(n);
@@ -837,7 +848,7 @@ fn nonlinear_effects_program(
     let mut sums: Vec<Vec<TokenStream>> = vec![Vec::new(); n];
     let mut extra = OpCount::default();
     let mut weights = TokenStream::new();
-    if newton_euler {
+    if program == Program::NewtonEuler {
         for (k, p) in d.recursive.nonlinear_effects.iter().enumerate() {
             if !p.is_zero() {
                 let v = ctx.operand(s.value(p));
@@ -864,10 +875,12 @@ fn nonlinear_effects_program(
             sums[k].push(quote!(#v * #w));
             extra.mul += 1;
         }
-        for (k, p) in d.gravity.iter().enumerate() {
-            if !p.is_zero() {
-                let v = ctx.operand(s.value(p));
-                sums[k].push(v);
+        if program == Program::Christoffel {
+            for (k, p) in d.gravity.iter().enumerate() {
+                if !p.is_zero() {
+                    let v = ctx.operand(s.value(p));
+                    sums[k].push(v);
+                }
             }
         }
     }
@@ -942,10 +955,13 @@ pub fn emit(model: &Model, d: &Derived) -> (TokenStream, Report) {
     // nonlinear_effects_with: C q̇ + G, the cheaper of the Christoffel form plus ∂P/∂q and the
     // Newton–Euler recursion.
     let nonlinear_body = {
-        let lagrangian = nonlinear_effects_program(&ctx, sym, &mut consts.clone(), d, false).1;
-        let recursive = nonlinear_effects_program(&ctx, sym, &mut consts.clone(), d, true).1;
+        let lagrangian =
+            nonlinear_effects_program(&ctx, sym, &mut consts.clone(), d, Program::Christoffel).1;
+        let recursive =
+            nonlinear_effects_program(&ctx, sym, &mut consts.clone(), d, Program::NewtonEuler).1;
         let newton_euler = recursive.cost() < lagrangian.cost();
-        let (code, ops) = nonlinear_effects_program(&ctx, sym, &mut consts, d, newton_euler);
+        let program = if newton_euler { Program::NewtonEuler } else { Program::Christoffel };
+        let (code, ops) = nonlinear_effects_program(&ctx, sym, &mut consts, d, program);
         report.functions.push(("nonlinear_effects", ops));
         report.forms.push((
             "nonlinear_effects",
@@ -1015,48 +1031,9 @@ pub fn emit(model: &Model, d: &Derived) -> (TokenStream, Report) {
 
     // coriolis_vector_with: (C q̇)_k = Σ_{i≤j} c_ijk w_ij with w_ij = (2 − δ_ij) q̇_i q̇_j.
     let coriolis_vector_body = {
-        let mut s = Scheduler::new(sym, Level::State, &mut consts);
-        let symbols = schedule_christoffel(&mut s, d);
-        let mut ops = s.op_count();
-        let code = ctx.instrs(&s.instrs);
-        let mut weights = TokenStream::new();
-        let mut have = vec![vec![false; n]; n];
-        let mut sums: Vec<Vec<TokenStream>> = vec![Vec::new(); n];
-        for &(i, j, k, op) in &symbols {
-            let w = format_ident!("__wip_w{}_{}", i, j);
-            if !have[i][j] {
-                have[i][j] = true;
-                weights.extend(if i == j {
-                    let (i,) = (u(i),);
-                    quote!(let #w = __wip_qd[#i] * __wip_qd[#i];)
-                } else {
-                    let (i, j) = (u(i), u(j));
-                    quote!(let #w = (__wip_qd[#i] + __wip_qd[#i]) * __wip_qd[#j];)
-                });
-                ops.mul += 1;
-                ops.add += usize::from(i != j);
-            }
-            let v = ctx.operand(op);
-            sums[k].push(quote!(#v * #w));
-        }
-        let mut assign = TokenStream::new();
-        for (k, terms) in sums.iter().enumerate() {
-            if terms.is_empty() {
-                continue;
-            }
-            ops.mul += terms.len();
-            ops.add += terms.len() - 1;
-            let (k,) = (u(k),);
-            assign.extend(quote!(__wip_out[#k] = #(#terms)+*;));
-        }
+        let (code, ops) = nonlinear_effects_program(&ctx, sym, &mut consts, d, Program::Coriolis);
         report.functions.push(("coriolis_vector", ops));
-        quote! {
-            #code
-            #weights
-            let mut __wip_out = ::wip_runtime::__private::nalgebra::SVector::<T, #nn>::zeros();
-            #assign
-            __wip_out
-        }
+        code
     };
 
     // gravity_with

@@ -189,6 +189,12 @@ fn standard_pseudo_inertia(sym: &mut Sym, p: &[Poly]) -> PseudoInertia {
     j
 }
 
+/// `J` of standard parameter `i` at one and the other nine at zero.
+fn unit_pseudo_inertia(sym: &mut Sym, i: usize) -> PseudoInertia {
+    let p: Vec<Poly> = (0..10).map(|k| if k == i { Poly::one() } else { Poly::zero() }).collect();
+    standard_pseudo_inertia(sym, &p)
+}
+
 /// The standard parameters' names and values from the fields: m = J33, m c = J[0..3][3],
 /// I = tr(Σ) E − Σ.
 fn standard_parameters(
@@ -248,13 +254,9 @@ pub fn recursive_regressor(
     n: usize,
 ) -> Option<Regressor> {
     let n_fields = model.parameters.len();
-    let unit = |sym: &mut Sym, i: usize| -> PseudoInertia {
-        let p: Vec<Poly> =
-            (0..10).map(|k| if k == i { Poly::one() } else { Poly::zero() }).collect();
-        standard_pseudo_inertia(sym, &p)
-    };
-    let units: Vec<Vec<PseudoInertia>> =
-        (0..j_fields.len()).map(|_| (0..10).map(|i| unit(sym, i)).collect()).collect();
+    let units: Vec<Vec<PseudoInertia>> = (0..j_fields.len())
+        .map(|_| (0..10).map(|i| unit_pseudo_inertia(sym, i)).collect())
+        .collect();
     let inline_limit = sym.inline_limit;
     sym.inline_limit = 1;
     let columns =
@@ -301,11 +303,6 @@ fn energy_base(
     nl: usize,
     n: usize,
 ) -> Option<(Vec<BaseParameter>, Vec<usize>)> {
-    let unit = |sym: &mut Sym, i: usize| -> PseudoInertia {
-        let p: Vec<Poly> =
-            (0..10).map(|k| if k == i { Poly::one() } else { Poly::zero() }).collect();
-        standard_pseudo_inertia(sym, &p)
-    };
     let ekin = Kinematics::build(esym, model)?;
     let mut eg: [Poly; 3] = Default::default();
     for (g, e) in eg.iter_mut().zip(&model.gravity) {
@@ -317,7 +314,7 @@ fn energy_base(
     for l in 0..nl {
         for i in 0..10 {
             let mut js = zero.clone();
-            js[l] = unit(esym, i);
+            js[l] = unit_pseudo_inertia(esym, i);
             let m = mass_matrix::mass_matrix(esym, &ekin, &js, n);
             let mut h = gravity::potential_energy(esym, &ekin, &js, &eg);
             for (j, row) in m.iter().enumerate() {
@@ -398,13 +395,7 @@ fn sample_recursive(
     n: usize,
     n_fields: usize,
 ) -> Vec<Vec<f64>> {
-    let mut state = 0x9e37_79b9_7f4a_7c15u64;
-    let mut next = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut next = uniform_sampler();
     let params: Vec<f64> = (0..n_fields).map(|_| 0.5 + next()).collect();
     let mut rows = Vec::new();
     for _ in 0..(3 * cols.len() / n.max(1) + 4) {
@@ -745,13 +736,7 @@ fn sample_columns(
     n_fields: usize,
 ) -> Vec<Vec<f64>> {
     let (m, c, g) = (&form.m, &form.c, &form.g);
-    let mut state = 0x9e37_79b9_7f4a_7c15u64;
-    let mut next = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut next = uniform_sampler();
     let params: Vec<f64> = (0..n_fields).map(|_| 0.5 + next()).collect();
     let rows_per_sample = g.len().max(1);
     let nv = m.first().map_or(0, Vec::len);
@@ -778,6 +763,17 @@ fn sample_columns(
         }
     }
     rows
+}
+
+/// The seeded xorshift stream, uniform in [0, 1), that the numerical checks sample with.
+fn uniform_sampler() -> impl FnMut() -> f64 {
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    }
 }
 
 /// Columns (indices into each row) that lie in the span of the columns before them, by
