@@ -832,8 +832,8 @@ enum Program {
     NewtonEuler,
 }
 
-/// `C(q, q̇) q̇` (+ `G(q)`) in one program: from the Newton–Euler recursion, or from the
-/// Christoffel symbols weighted by `(2 − δ_ij) q̇_i q̇_j` (plus the gravity polynomials, sharing
+/// `C(q, q̇) q̇` (+ `G(q)`) in one program: from the Newton–Euler recursion (a plain vector
+/// program), or from the Christoffel symbols weighted by `(2 − δ_ij) q̇_i q̇_j` (plus the gravity polynomials, sharing
 /// what the two have in common).
 fn nonlinear_effects_program(
     ctx: &Ctx<'_>,
@@ -842,45 +842,39 @@ fn nonlinear_effects_program(
     d: &Derived,
     program: Program,
 ) -> (TokenStream, OpCount) {
+    if program == Program::NewtonEuler {
+        return vector_sum_body(ctx, sym, consts, &[&d.recursive.nonlinear_effects], None);
+    }
     let n = d.n;
     let nn = u(n);
     let mut s = Scheduler::new(sym, Level::State, consts);
     let mut sums: Vec<Vec<TokenStream>> = vec![Vec::new(); n];
     let mut extra = OpCount::default();
     let mut weights = TokenStream::new();
-    if program == Program::NewtonEuler {
-        for (k, p) in d.recursive.nonlinear_effects.iter().enumerate() {
+    let symbols = schedule_christoffel(&mut s, d);
+    let mut have = vec![vec![false; n]; n];
+    for &(i, j, k, op) in &symbols {
+        let w = format_ident!("__wip_w{}_{}", i, j);
+        if !have[i][j] {
+            have[i][j] = true;
+            let (li, lj) = (u(i), u(j));
+            weights.extend(if i == j {
+                quote!(let #w = __wip_qd[#li] * __wip_qd[#li];)
+            } else {
+                quote!(let #w = (__wip_qd[#li] + __wip_qd[#li]) * __wip_qd[#lj];)
+            });
+            extra.mul += 1;
+            extra.add += usize::from(i != j);
+        }
+        let v = ctx.operand(op);
+        sums[k].push(quote!(#v * #w));
+        extra.mul += 1;
+    }
+    if program == Program::Christoffel {
+        for (k, p) in d.gravity.iter().enumerate() {
             if !p.is_zero() {
                 let v = ctx.operand(s.value(p));
                 sums[k].push(v);
-            }
-        }
-    } else {
-        let symbols = schedule_christoffel(&mut s, d);
-        let mut have = vec![vec![false; n]; n];
-        for &(i, j, k, op) in &symbols {
-            let w = format_ident!("__wip_w{}_{}", i, j);
-            if !have[i][j] {
-                have[i][j] = true;
-                let (li, lj) = (u(i), u(j));
-                weights.extend(if i == j {
-                    quote!(let #w = __wip_qd[#li] * __wip_qd[#li];)
-                } else {
-                    quote!(let #w = (__wip_qd[#li] + __wip_qd[#li]) * __wip_qd[#lj];)
-                });
-                extra.mul += 1;
-                extra.add += usize::from(i != j);
-            }
-            let v = ctx.operand(op);
-            sums[k].push(quote!(#v * #w));
-            extra.mul += 1;
-        }
-        if program == Program::Christoffel {
-            for (k, p) in d.gravity.iter().enumerate() {
-                if !p.is_zero() {
-                    let v = ctx.operand(s.value(p));
-                    sums[k].push(v);
-                }
             }
         }
     }
@@ -1038,27 +1032,9 @@ pub fn emit(model: &Model, d: &Derived) -> (TokenStream, Report) {
 
     // gravity_with
     let gravity_body = {
-        let mut s = Scheduler::new(sym, Level::State, &mut consts);
-        let entries: Vec<_> = d
-            .gravity
-            .iter()
-            .enumerate()
-            .filter(|(_, p)| !p.is_zero())
-            .map(|(k, p)| (k, s.value(p)))
-            .collect();
-        report.functions.push(("gravity", s.op_count()));
-        let code = ctx.instrs(&s.instrs);
-        let assign = entries.iter().map(|&(k, op)| {
-            let v = ctx.operand(op);
-            let (k,) = (u(k),);
-            quote!(__wip_out[#k] = #v;)
-        });
-        quote! {
-            #code
-            let mut __wip_out = ::wip_runtime::__private::nalgebra::SVector::<T, #nn>::zeros();
-            #(#assign)*
-            __wip_out
-        }
+        let (code, ops) = vector_sum_body(&ctx, sym, &mut consts, &[&d.gravity], None);
+        report.functions.push(("gravity", ops));
+        code
     };
 
     // potential_energy_with
