@@ -1,7 +1,8 @@
 //! The engine behind `#[derive(Model)]`: a pipeline with one module per stage.
 //!
 //! parse (`attr`) → check (`check`) → symbolic derivation (`sym`, `dynamics`) → schedule
-//! (`schedule`) → emit (`emit`); `fallback` turns errors into `compile_error!`s.
+//! (`schedule`) → plan (`plan`: one entry per generated function, the chosen form and its cost)
+//! → emit (`emit`: renders the plan); `fallback` turns errors into `compile_error!`s.
 
 pub mod attr;
 pub mod check;
@@ -10,6 +11,7 @@ pub mod dynamics;
 pub mod emit;
 pub mod fallback;
 pub mod model;
+pub mod plan;
 pub mod schedule;
 pub mod sym;
 pub mod symbol;
@@ -25,7 +27,10 @@ pub fn expand(input: &syn::DeriveInput) -> proc_macro2::TokenStream {
 /// Stages 3 to 6 on a checked model: derive symbolically, schedule and emit the impl.
 pub fn expand_model(model: &model::Model) -> proc_macro2::TokenStream {
     match dynamics::derive(model) {
-        Ok(derived) => emit::emit(model, &derived).0,
+        Ok(derived) => {
+            let plan = plan::plan(&derived);
+            emit::emit(model, &derived, &plan)
+        }
         Err(e) => syn::Error::new(e.span, e.message).to_compile_error(),
     }
 }

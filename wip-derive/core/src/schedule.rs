@@ -47,6 +47,18 @@ pub struct Term {
     pub factor: Option<Operand>,
 }
 
+impl Term {
+    /// `+x`.
+    pub fn plus(x: Operand) -> Term {
+        Term { negative: false, coeff: None, factor: Some(x) }
+    }
+
+    /// `+a · b`.
+    pub fn product(a: Operand, b: Operand) -> Term {
+        Term { negative: false, coeff: Some(a), factor: Some(b) }
+    }
+}
+
 /// One straight-line instruction; each defines locals that later instructions read.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Instr {
@@ -245,6 +257,23 @@ impl<'a> Scheduler<'a> {
         }
         let dst = self.fresh();
         self.instrs.push(Instr::Sum { dst, terms: out });
+        Operand::Local(dst)
+    }
+
+    /// `a · b` as a new local.
+    pub fn mul(&mut self, a: Operand, b: Operand) -> Operand {
+        let dst = self.fresh();
+        self.instrs.push(Instr::Mul { dst, a, b });
+        Operand::Local(dst)
+    }
+
+    /// `Σ terms`: the single operand itself for one plain term, else a new local.
+    pub fn sum(&mut self, terms: Vec<Term>) -> Operand {
+        if let [Term { negative: false, coeff: None, factor: Some(x) }] = terms.as_slice() {
+            return *x;
+        }
+        let dst = self.fresh();
+        self.instrs.push(Instr::Sum { dst, terms });
         Operand::Local(dst)
     }
 

@@ -5,7 +5,7 @@ use proc_macro2::Span;
 use syn::Ident;
 use wip_derive_core::dynamics::derive;
 use wip_derive_core::model::*;
-use wip_derive_core::sym::print::Names;
+use wip_derive_core::sym::eval::Env;
 use wip_derive_core::sym::Rational;
 
 fn id(s: &str) -> Ident {
@@ -91,25 +91,51 @@ fn planar_wip() -> Model {
     }
 }
 
+/// The chapter's planar model (eqs. 3.78 and 3.80, with the potential energy's sign corrected
+/// as the README explains), written out by hand for q = (x, α):
+/// `M = [[m_p + 2 m_w + 2 i_w / r² + m, m l cos α], [m l cos α, i_m + m l²]]`,
+/// `C q̇ = [−m l sin α α̇², 0]`, `G = [0, −m g l sin α]`, `P = m g l cos α`.
+fn hand(p: &[f64], q: &[f64], qd: &[f64]) -> ([[f64; 2]; 2], [f64; 2], [f64; 2], f64) {
+    let [m_p, m_w, i_w, r, m, l, _, i_m, _, g] = <[f64; 10]>::try_from(p).expect("10 parameters");
+    let (s, c) = q[1].sin_cos();
+    let m11 = m_p + 2.0 * m_w + 2.0 * i_w / (r * r) + m;
+    (
+        [[m11, m * l * c], [m * l * c, i_m + m * l * l]],
+        [-m * l * s * qd[1] * qd[1], 0.0],
+        [0.0, -m * g * l * s],
+        m * g * l * c,
+    )
+}
+
 #[test]
 fn planar_wip_matches_chapter_eqs_3_78_and_3_80() {
     let model = planar_wip();
     let d = derive(&model).expect("derives");
-    let params: Vec<String> = model.parameters.iter().map(|p| p.ident.to_string()).collect();
-    let coords: Vec<String> = model.coordinates.iter().map(|c| c.ident.to_string()).collect();
-    let names = Names { params: &params, coords: &coords };
-    let txt = |p| d.sym.to_text(p, &names);
-    for j in 0..2 {
-        for k in 0..2 {
-            eprintln!("M[{j}][{k}] = {}", txt(&d.mass_matrix[j][k]));
+    let lag = d.lagrangian.as_ref().expect("a two-coordinate model has the Lagrangian forms");
+    // Fully expanded and simplified: the chapter's entries term for term.
+    assert_eq!(lag.mass_matrix[0][0].len(), 4, "m_p + 2 m_w + 2 i_w / r² + m");
+    assert_eq!(lag.mass_matrix[0][1].len(), 1, "m l cos α");
+    assert_eq!(lag.mass_matrix[1][1].len(), 2, "i_m + m l²");
+    let params = [0.7, 0.3, 0.02, 0.11, 4.0, 0.45, 0.3, 0.25, 0.2, 9.81];
+    for (q, qd) in
+        [([0.3, -0.4], [1.2, 0.7]), ([-1.0, 2.5], [-0.3, -2.0]), ([0.0, 0.0], [0.5, 0.5])]
+    {
+        let env = Env { params: &params, q: &q, qd: &qd };
+        let (m, cqd, g, pe) = hand(&params, &q, &qd);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-13 * (1.0 + b.abs());
+        for j in 0..2 {
+            for k in 0..2 {
+                let got = d.sym.eval(&lag.mass_matrix[j][k], &env);
+                assert!(close(got, m[j][k]), "M[{j}][{k}] = {got}, hand {}", m[j][k]);
+            }
+            let got = d.sym.eval(&lag.coriolis_vector[j], &env);
+            assert!(close(got, cqd[j]), "(C q̇)[{j}] = {got}, hand {}", cqd[j]);
+            let got = d.sym.eval(&d.gravity[j], &env);
+            assert!(close(got, g[j]), "G[{j}] = {got}, hand {}", g[j]);
         }
-        eprintln!("Cqd[{j}] = {}", txt(&d.coriolis_vector[j]));
-        eprintln!("G[{j}] = {}", txt(&d.gravity[j]));
+        let got = d.sym.eval(&d.potential_energy, &env);
+        assert!(close(got, pe), "P = {got}, hand {pe}");
     }
-    eprintln!("P = {}", txt(&d.potential_energy));
-    assert_eq!(d.mass_matrix[0][0].len(), 4);
-    assert_eq!(d.mass_matrix[0][1].len(), 1);
-    assert_eq!(d.mass_matrix[1][1].len(), 2);
 }
 
 #[test]
@@ -118,5 +144,7 @@ fn planar_wip_emits() {
     let tokens = wip_derive_core::expand_model(&model);
     let file: syn::File = syn::parse2(tokens).expect("emitted code parses");
     let text = prettyplease::unparse(&file);
-    eprintln!("{text}");
+    for f in ["fn mass_matrix_with", "fn nonlinear_effects_with", "fn coriolis_matrix_with"] {
+        assert!(text.contains(f), "the emitted impl has no `{f}`");
+    }
 }

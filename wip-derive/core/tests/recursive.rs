@@ -52,6 +52,7 @@ fn recursive_forms_equal_the_lagrangian_ones_for_every_model() {
         let model = from_derive_input(input).unwrap_or_else(|_| panic!("{} checks", input.ident));
         let d = derive(&model).unwrap_or_else(|_| panic!("{} derives", input.ident));
         let n = d.n;
+        let lag = d.lagrangian.as_ref().expect("every shipped model is small enough for eq. 3.48");
         for _ in 0..3 {
             // Positive values keep masses and radii away from zero (divisions by r).
             let params: Vec<f64> =
@@ -63,7 +64,7 @@ fn recursive_forms_equal_the_lagrangian_ones_for_every_model() {
             let mut worst = 0.0f64;
             for j in 0..n {
                 for k in 0..n {
-                    let lag = d.sym.eval(&d.mass_matrix[j][k], &env);
+                    let lag = d.sym.eval(&lag.mass_matrix[j][k], &env);
                     let rec = d.sym.eval(&d.recursive.mass_matrix[j][k], &env);
                     scale = scale.max(lag.abs());
                     worst = worst.max((lag - rec).abs());
@@ -77,7 +78,8 @@ fn recursive_forms_equal_the_lagrangian_ones_for_every_model() {
             let mut scale = 1.0f64;
             let mut worst = 0.0f64;
             for k in 0..n {
-                let lag = d.sym.eval(&d.coriolis_vector[k], &env) + d.sym.eval(&d.gravity[k], &env);
+                let lag =
+                    d.sym.eval(&lag.coriolis_vector[k], &env) + d.sym.eval(&d.gravity[k], &env);
                 let rec = d.sym.eval(&d.recursive.nonlinear_effects[k], &env);
                 scale = scale.max(lag.abs());
                 worst = worst.max((lag - rec).abs());
@@ -86,6 +88,26 @@ fn recursive_forms_equal_the_lagrangian_ones_for_every_model() {
                 worst <= 1e-11 * scale,
                 "{}: Newton–Euler C q̇ + G differs from eqs. 3.60 and 3.58 by {worst:e} \
                  (scale {scale:e})",
+                input.ident
+            );
+            let mut scale = 1.0f64;
+            let mut worst = 0.0f64;
+            for k in 0..n {
+                let lag_value = d.sym.eval(&lag.coriolis_vector[k], &env);
+                let rec = d.sym.eval(&d.recursive.coriolis_vector[k], &env);
+                scale = scale.max(lag_value.abs());
+                worst = worst.max((lag_value - rec).abs());
+                for j in 0..n {
+                    let lag = d.sym.eval(&lag.coriolis_matrix[k][j], &env);
+                    let rec = d.sym.eval(&d.recursive.coriolis_matrix[k][j], &env);
+                    scale = scale.max(lag.abs());
+                    worst = worst.max((lag - rec).abs());
+                }
+            }
+            assert!(
+                worst <= 1e-11 * scale,
+                "{}: the recursive Christoffel C (Echeandia-Wensing) or Newton-Euler C q̇ differs \
+                 from eqs. 3.57/3.60 by {worst:e} (scale {scale:e})",
                 input.ident
             );
         }
@@ -116,10 +138,11 @@ fn newton_euler_regressor_times_standard_parameters_is_the_inverse_dynamics() {
             for k in 0..n {
                 let y: f64 =
                     columns.iter().zip(&standard).map(|(c, p)| d.sym.eval(&c[k], &env) * p).sum();
+                let lag = d.lagrangian.as_ref().expect("small enough for eq. 3.48");
                 let mut tau =
-                    d.sym.eval(&d.coriolis_vector[k], &env) + d.sym.eval(&d.gravity[k], &env);
+                    d.sym.eval(&lag.coriolis_vector[k], &env) + d.sym.eval(&d.gravity[k], &env);
                 for j in 0..n {
-                    tau += d.sym.eval(&d.mass_matrix[k][j], &env) * rates[n + j];
+                    tau += d.sym.eval(&lag.mass_matrix[k][j], &env) * rates[n + j];
                 }
                 scale = scale.max(tau.abs());
                 worst = worst.max((y - tau).abs());

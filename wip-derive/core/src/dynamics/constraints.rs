@@ -72,16 +72,24 @@ pub struct ConstrainedDynamics {
     pub integrated: Vec<Holonomic>,
     /// Why the closure computation stopped.
     pub closure_stop: &'static str,
-    /// M̄ = SᵀMS, k × k.
-    pub reduced_mass_matrix: Vec<Vec<Poly>>,
-    /// C̄(q, ν) = Sᵀ(MṠ + CS) with q̇ = Sν, k × k (ν as velocity atoms n..n+k).
-    pub reduced_coriolis_matrix: Vec<Vec<Poly>>,
-    /// C̄ν.
-    pub reduced_coriolis_vector: Vec<Poly>,
-    /// Ḡ = SᵀG.
-    pub reduced_gravity: Vec<Poly>,
+    /// M̄, C̄ and Ḡ expanded, when the Lagrangian closed forms were derived; otherwise the
+    /// emitted reduced functions compose the unreduced ones with S and Ṡ numerically.
+    pub reduced: Option<ReducedDynamics>,
     /// B̄ = SᵀB, k × nu.
     pub reduced_input_matrix: Vec<Vec<Poly>>,
+}
+
+/// The reduced dynamics in closed form (ν as velocity atoms n..n+k).
+#[derive(Debug)]
+pub struct ReducedDynamics {
+    /// M̄ = SᵀMS, k × k.
+    pub mass_matrix: Vec<Vec<Poly>>,
+    /// C̄(q, ν) = Sᵀ(MṠ + CS) with q̇ = Sν, k × k.
+    pub coriolis_matrix: Vec<Vec<Poly>>,
+    /// C̄ν.
+    pub coriolis_vector: Vec<Poly>,
+    /// Ḡ = SᵀG.
+    pub gravity: Vec<Poly>,
 }
 
 /// Deterministic sample points: parameters in [0.5, 2), coordinates in [−2, 2).
@@ -355,8 +363,7 @@ pub fn derive_constraints(
     sym: &mut Sym,
     model: &Model,
     kin: &Kinematics,
-    m: &[Vec<Poly>],
-    c_matrix: &[Vec<Poly>],
+    lagrangian: Option<(&[Vec<Poly>], &[Vec<Poly>])>,
     g: &[Poly],
     input_matrix: &[Vec<Poly>],
 ) -> Result<Option<ConstrainedDynamics>, ConstraintError> {
@@ -616,7 +623,42 @@ pub fn derive_constraints(
     // Integrated holonomic constraints: constant combinations λᵀA annihilating Δ*.
     let integrated = integrate_holonomic(sym, &rows, &fields, holonomic, &samples);
 
-    // Reduced dynamics with q̇ = S ν; ν_κ are velocity atoms n + κ.
+    let reduced =
+        lagrangian.map(|(m, c_matrix)| reduce(sym, &null_space, &null_space_rate, m, c_matrix, g));
+    let st = transpose(&null_space);
+    let reduced_input_matrix = if input_matrix.first().is_some_and(|r| !r.is_empty()) {
+        mat_mul(sym, &st, input_matrix)
+    } else {
+        vec![Vec::new(); k]
+    };
+    Ok(Some(ConstrainedDynamics {
+        constraint_matrix: rows,
+        row_origin: origin,
+        null_space,
+        null_space_rate,
+        velocity_map,
+        fields,
+        closure_dimension: dim,
+        holonomic,
+        nonholonomic,
+        integrated,
+        closure_stop,
+        reduced,
+        reduced_input_matrix,
+    }))
+}
+
+/// M̄, C̄, C̄ν and Ḡ from the expanded M and C, with q̇ = S ν (ν_κ the velocity atoms n + κ).
+fn reduce(
+    sym: &mut Sym,
+    null_space: &[Vec<Poly>],
+    null_space_rate: &[Vec<Poly>],
+    m: &[Vec<Poly>],
+    c_matrix: &[Vec<Poly>],
+    g: &[Poly],
+) -> ReducedDynamics {
+    let n = null_space.len();
+    let k = null_space.first().map_or(0, Vec::len);
     let nu: Vec<Poly> = (0..k).map(|kappa| sym.vel(n + kappa)).collect();
     let qd_of_nu: Vec<Poly> = (0..n)
         .map(|i| {
@@ -655,29 +697,12 @@ pub fn derive_constraints(
     let g_col: Vec<Vec<Poly>> = g.iter().map(|p| vec![p.clone()]).collect();
     let reduced_gravity: Vec<Poly> =
         mat_mul(sym, &st, &g_col).into_iter().map(|mut r| r.remove(0)).collect();
-    let reduced_input_matrix = if input_matrix.first().is_some_and(|r| !r.is_empty()) {
-        mat_mul(sym, &st, input_matrix)
-    } else {
-        vec![Vec::new(); k]
-    };
-    Ok(Some(ConstrainedDynamics {
-        constraint_matrix: rows,
-        row_origin: origin,
-        null_space,
-        null_space_rate,
-        velocity_map,
-        fields,
-        closure_dimension: dim,
-        holonomic,
-        nonholonomic,
-        integrated,
-        closure_stop,
-        reduced_mass_matrix,
-        reduced_coriolis_matrix,
-        reduced_coriolis_vector,
-        reduced_gravity,
-        reduced_input_matrix,
-    }))
+    ReducedDynamics {
+        mass_matrix: reduced_mass_matrix,
+        coriolis_matrix: reduced_coriolis_matrix,
+        coriolis_vector: reduced_coriolis_vector,
+        gravity: reduced_gravity,
+    }
 }
 
 /// Finds constant combinations λ of A's rows with λᵀA independent of q and annihilating every

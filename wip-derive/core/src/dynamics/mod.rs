@@ -10,6 +10,7 @@
 
 pub mod christoffel;
 pub mod constraints;
+pub mod coriolis;
 pub mod gravity;
 pub mod inertia;
 pub mod kinematics;
@@ -19,6 +20,20 @@ pub mod regressor;
 
 use crate::model::Model;
 use crate::sym::{Poly, Sym};
+
+/// The expanded Lagrangian forms: O(n³) Christoffel symbols, the best code for short chains
+/// (sin² + cos² = 1 applies across whole entries), out of reach for long ones.
+#[derive(Debug)]
+pub struct Lagrangian {
+    /// `M(q)`, full n×n (both triangles hold the same polynomial).
+    pub mass_matrix: Vec<Vec<Poly>>,
+    /// `c[i][j][k] = c_ijk` (eq. 3.57), symmetric in i, j.
+    pub christoffel: Vec<Vec<Vec<Poly>>>,
+    /// `C[k][j] = Σ_i c_ijk q̇_i` (eq. 3.60).
+    pub coriolis_matrix: Vec<Vec<Poly>>,
+    /// `(C q̇)_k = Σ_ij c_ijk q̇_i q̇_j`.
+    pub coriolis_vector: Vec<Poly>,
+}
 
 /// One elementary transform's argument with the derivatives the numerical reference needs.
 #[derive(Clone, Debug)]
@@ -38,14 +53,9 @@ pub struct Derived {
     pub sym: Sym,
     /// Number of coordinates.
     pub n: usize,
-    /// `M(q)`, full n×n (both triangles hold the same polynomial).
-    pub mass_matrix: Vec<Vec<Poly>>,
-    /// `c[i][j][k] = c_ijk` (eq. 3.57), symmetric in i, j.
-    pub christoffel: Vec<Vec<Vec<Poly>>>,
-    /// `C[k][j] = Σ_i c_ijk q̇_i` (eq. 3.60).
-    pub coriolis_matrix: Vec<Vec<Poly>>,
-    /// `(C q̇)_k = Σ_ij c_ijk q̇_i q̇_j`.
-    pub coriolis_vector: Vec<Poly>,
+    /// The Lagrangian closed forms (eqs. 3.48, 3.57, 3.60), derived for models of up to
+    /// [`LAGRANGIAN_MAX_JOINTS`] joints; larger models use the recursive forms only.
+    pub lagrangian: Option<Lagrangian>,
     /// `G_k = ∂P/∂q_k`.
     pub gravity: Vec<Poly>,
     /// `P(q)`.
@@ -61,8 +71,7 @@ pub struct Derived {
     /// A(q), S(q), the classification and the reduced dynamics, when there are constraints.
     pub constrained: Option<constraints::ConstrainedDynamics>,
     /// The linear-in-parameters form: expanded within [`REGRESSOR_TERM_BUDGET`], or from the
-    /// Newton–Euler recursion (see [`REGRESSOR_EXPANDED_M_TERMS`]); `None` only for constrained
-    /// models too large for the expanded form.
+    /// Newton–Euler recursion (see [`REGRESSOR_EXPANDED_M_TERMS`]).
     pub regressor: Option<regressor::Regressor>,
     /// M and C q̇ + G by the symbolic composite-rigid-body and Newton–Euler recursions, every
     /// intermediate shared; the emitter keeps whichever form is cheaper.
@@ -84,6 +93,12 @@ fn internal(what: &str) -> constraints::ConstraintError {
     }
 }
 
+/// Models with more joints (state-dependent elementary transforms) than this are derived in the
+/// recursive forms only: their Lagrangian closed forms (n³ Christoffel symbols, each a sum over
+/// the chain) cost more to derive, to compile and to run than the recursions, whose code grows
+/// as n².
+pub const LAGRANGIAN_MAX_JOINTS: usize = 8;
+
 /// Inline limit of the first attempt: intermediates up to this many terms are expanded, so small
 /// models come out fully expanded and simplified (sin² + cos² = 1 applies across every product).
 pub const EXPANDED_INLINE_LIMIT: usize = 8;
@@ -101,6 +116,12 @@ pub const EXPANSION_TERM_BUDGET: usize = 1500;
 /// S(q) that is not a null space), or an internal error (a broken invariant, a rational overflow).
 pub fn derive(model: &Model) -> Result<Derived, constraints::ConstraintError> {
     let mut probe = Sym::new();
+    let joints = probe_joints(&mut probe, model)?;
+    if joints > LAGRANGIAN_MAX_JOINTS {
+        let mut sym = Sym::new();
+        sym.inline_limit = 1;
+        return derive_in(model, sym, false);
+    }
     probe.inline_limit = EXPANDED_INLINE_LIMIT;
     let n = model.coordinates.len();
     let (pseudo_inertias, kin) = inertias_and_kinematics(&mut probe, model)?;
@@ -109,6 +130,22 @@ pub fn derive(model: &Model) -> Result<Derived, constraints::ConstraintError> {
     let mut sym = Sym::new();
     sym.inline_limit = if size > EXPANSION_TERM_BUDGET { 1 } else { EXPANDED_INLINE_LIMIT };
     derive_with(model, sym)
+}
+
+/// Number of joints: elementary transforms whose argument depends on q.
+fn probe_joints(sym: &mut Sym, model: &Model) -> Result<usize, constraints::ConstraintError> {
+    let mut joints = 0;
+    for link in &model.links {
+        for e in &link.frame {
+            let a = sym
+                .from_expr(&e.argument)
+                .ok_or_else(|| internal("a frame broke a checked invariant"))?;
+            if sym.deps_of(&a).0 != 0 {
+                joints += 1;
+            }
+        }
+    }
+    Ok(joints)
 }
 
 /// A link's 4×4 pseudo-inertia, row-major.
@@ -134,13 +171,25 @@ fn inertias_and_kinematics(
 ///
 /// # Errors
 /// As [`derive`].
-pub fn derive_with(model: &Model, mut sym: Sym) -> Result<Derived, constraints::ConstraintError> {
+pub fn derive_with(model: &Model, sym: Sym) -> Result<Derived, constraints::ConstraintError> {
+    derive_in(model, sym, true)
+}
+
+/// As [`derive_with`]; the Lagrangian closed forms only if `lagrangian`.
+fn derive_in(
+    model: &Model,
+    mut sym: Sym,
+    lagrangian: bool,
+) -> Result<Derived, constraints::ConstraintError> {
     let n = model.coordinates.len();
     let (pseudo_inertias, kin) = inertias_and_kinematics(&mut sym, model)?;
-    let mass_matrix = mass_matrix::mass_matrix(&mut sym, &kin, &pseudo_inertias, n);
-    let christoffel = christoffel::christoffel_symbols(&mut sym, &mass_matrix);
-    let coriolis_matrix = christoffel::coriolis_matrix(&mut sym, &christoffel);
-    let coriolis_vector = christoffel::coriolis_vector(&mut sym, &christoffel);
+    let lagrangian = lagrangian.then(|| {
+        let mass_matrix = mass_matrix::mass_matrix(&mut sym, &kin, &pseudo_inertias, n);
+        let christoffel = christoffel::christoffel_symbols(&mut sym, &mass_matrix);
+        let coriolis_matrix = christoffel::coriolis_matrix(&mut sym, &christoffel);
+        let coriolis_vector = christoffel::coriolis_vector(&mut sym, &christoffel);
+        Lagrangian { mass_matrix, christoffel, coriolis_matrix, coriolis_vector }
+    });
     let gravity_vector = [
         sym.from_expr(&model.gravity[0]).ok_or_else(|| internal("gravity broke an invariant"))?,
         sym.from_expr(&model.gravity[1]).ok_or_else(|| internal("gravity broke an invariant"))?,
@@ -155,8 +204,7 @@ pub fn derive_with(model: &Model, mut sym: Sym) -> Result<Derived, constraints::
         &mut sym,
         model,
         &kin,
-        &mass_matrix,
-        &coriolis_matrix,
+        lagrangian.as_ref().map(|l| (&l.mass_matrix[..], &l.coriolis_matrix[..])),
         &gravity,
         &input_matrix,
     )?;
@@ -179,9 +227,12 @@ pub fn derive_with(model: &Model, mut sym: Sym) -> Result<Derived, constraints::
     // in the expanded Lagrangian form; the rest, whose expanded Christoffel symbols would be
     // tens of thousands of terms, and those the expanded form turns out too large for, get it
     // from the Newton–Euler recursion.
-    let m_terms: usize = mass_matrix.iter().flatten().map(Poly::len).sum();
-    let expanded =
-        sym.inline_limit > 1 && (m_terms <= REGRESSOR_EXPANDED_M_TERMS || constrained.is_some());
+    let m_terms: usize = lagrangian
+        .as_ref()
+        .map_or(usize::MAX, |l| l.mass_matrix.iter().flatten().map(Poly::len).sum());
+    let expanded = lagrangian.is_some()
+        && sym.inline_limit > 1
+        && (m_terms <= REGRESSOR_EXPANDED_M_TERMS || constrained.is_some());
     let mut regressor = if expanded {
         regressor::regressor(
             &mut sym,
@@ -198,7 +249,7 @@ pub fn derive_with(model: &Model, mut sym: Sym) -> Result<Derived, constraints::
     } else {
         None
     };
-    if regressor.is_none() && constrained.is_none() {
+    if regressor.is_none() {
         regressor = regressor::recursive_regressor(
             &mut sym,
             model,
@@ -216,10 +267,7 @@ pub fn derive_with(model: &Model, mut sym: Sym) -> Result<Derived, constraints::
     Ok(Derived {
         sym,
         n,
-        mass_matrix,
-        christoffel,
-        coriolis_matrix,
-        coriolis_vector,
+        lagrangian,
         gravity,
         potential_energy,
         frame_arguments,

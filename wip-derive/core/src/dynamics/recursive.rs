@@ -29,27 +29,32 @@ pub struct Recursive {
     pub mass_matrix: Vec<Vec<Poly>>,
     /// `C(q, q̇) q̇ + G(q)` by Newton–Euler with `q̈ = 0` and the base accelerating at `−g`.
     pub nonlinear_effects: Vec<Poly>,
+    /// `C(q, q̇) q̇` by Newton–Euler with `q̈ = 0` and no gravity.
+    pub coriolis_vector: Vec<Poly>,
+    /// The Christoffel-consistent `C(q, q̇)` (row k, column j) by the recursion of
+    /// [`super::coriolis`].
+    pub coriolis_matrix: Vec<Vec<Poly>>,
 }
 
 /// A joint: an elementary transform whose argument depends on q.
-struct Node {
-    parent: Option<usize>,
+pub(super) struct Node {
+    pub(super) parent: Option<usize>,
     /// Parent node frame (or base) → this node's frame.
-    x: Transform,
-    kind: ElementaryKind,
-    axis: usize,
+    pub(super) x: Transform,
+    pub(super) kind: ElementaryKind,
+    pub(super) axis: usize,
     /// `∂a/∂q_j`.
-    gradient: Vec<Poly>,
+    pub(super) gradient: Vec<Poly>,
     /// `q̇ᵀ ∇²a q̇`.
-    convective: Poly,
+    pub(super) convective: Poly,
     /// Pseudo-inertia of the links rigidly attached to this frame, in its coordinates.
-    inertia: PseudoInertia,
+    pub(super) inertia: PseudoInertia,
 }
 
-type Vec3 = [Poly; 3];
-type Spatial = [Poly; 6];
+pub(super) type Vec3 = [Poly; 3];
+pub(super) type Spatial = [Poly; 6];
 
-fn cross(sym: &mut Sym, a: &[Poly], b: &[Poly]) -> Vec3 {
+pub(super) fn cross(sym: &mut Sym, a: &[Poly], b: &[Poly]) -> Vec3 {
     let mut out: Vec3 = Default::default();
     for (i, o) in out.iter_mut().enumerate() {
         let (j, k) = ((i + 1) % 3, (i + 2) % 3);
@@ -60,12 +65,12 @@ fn cross(sym: &mut Sym, a: &[Poly], b: &[Poly]) -> Vec3 {
     out
 }
 
-fn add3(sym: &mut Sym, a: &[Poly], b: &[Poly]) -> Vec3 {
+pub(super) fn add3(sym: &mut Sym, a: &[Poly], b: &[Poly]) -> Vec3 {
     [sym.add(&a[0], &b[0]), sym.add(&a[1], &b[1]), sym.add(&a[2], &b[2])]
 }
 
 /// `R v`.
-fn rotate(sym: &mut Sym, r: &[[Poly; 3]; 3], v: &[Poly]) -> Vec3 {
+pub(super) fn rotate(sym: &mut Sym, r: &[[Poly; 3]; 3], v: &[Poly]) -> Vec3 {
     let mut out: Vec3 = Default::default();
     for (i, o) in out.iter_mut().enumerate() {
         for k in 0..3 {
@@ -94,7 +99,7 @@ fn rotate_back(sym: &mut Sym, r: &[[Poly; 3]; 3], v: &[Poly]) -> Vec3 {
     out
 }
 
-fn share6(sym: &mut Sym, v: Spatial) -> Spatial {
+pub(super) fn share6(sym: &mut Sym, v: Spatial) -> Spatial {
     v.map(|p| sym.share(p))
 }
 
@@ -118,14 +123,14 @@ fn force_to_parent(sym: &mut Sym, x: &Transform, f: &Spatial) -> Spatial {
 
 /// Mass, first moment and rotational inertia about the origin of a pseudo-inertia
 /// `J = [Σ h; hᵀ m]`: `Ī = trace(Σ) 1 − Σ`.
-struct SpatialInertia {
-    mass: Poly,
-    first_moment: Vec3,
-    rotational: [[Poly; 3]; 3],
+pub(super) struct SpatialInertia {
+    pub(super) mass: Poly,
+    pub(super) first_moment: Vec3,
+    pub(super) rotational: [[Poly; 3]; 3],
 }
 
 impl SpatialInertia {
-    fn from_pseudo(sym: &mut Sym, j: &PseudoInertia) -> SpatialInertia {
+    pub(super) fn from_pseudo(sym: &mut Sym, j: &PseudoInertia) -> SpatialInertia {
         let mut trace = Poly::zero();
         for a in 0..3 {
             trace = sym.add(&trace, &j[a][a]);
@@ -146,7 +151,7 @@ impl SpatialInertia {
     }
 
     /// `I [ω; v] = [Ī ω + h × v; m v − h × ω]`.
-    fn apply(&self, sym: &mut Sym, m: &Spatial) -> Spatial {
+    pub(super) fn apply(&self, sym: &mut Sym, m: &Spatial) -> Spatial {
         let iw = rotate(sym, &self.rotational, &m[..3]);
         let hv = cross(sym, &self.first_moment, &m[3..]);
         let hw = cross(sym, &self.first_moment, &m[..3]);
@@ -161,7 +166,7 @@ impl SpatialInertia {
 }
 
 /// `T J Tᵀ` for a rigid `T`: a pseudo-inertia moved into the frame `T` is expressed in.
-fn congruence(sym: &mut Sym, t: &Transform, j: &PseudoInertia) -> PseudoInertia {
+pub(super) fn congruence(sym: &mut Sym, t: &Transform, j: &PseudoInertia) -> PseudoInertia {
     let full = |a: usize, b: usize| -> Poly {
         match (a, b) {
             (3, 3) => Poly::one(),
@@ -202,7 +207,7 @@ fn congruence(sym: &mut Sym, t: &Transform, j: &PseudoInertia) -> PseudoInertia 
     out
 }
 
-fn add_pseudo(sym: &mut Sym, a: &PseudoInertia, b: &PseudoInertia) -> PseudoInertia {
+pub(super) fn add_pseudo(sym: &mut Sym, a: &PseudoInertia, b: &PseudoInertia) -> PseudoInertia {
     let mut out: PseudoInertia = Default::default();
     for r in 0..4 {
         for c in r..4 {
@@ -216,10 +221,10 @@ fn add_pseudo(sym: &mut Sym, a: &PseudoInertia, b: &PseudoInertia) -> PseudoIner
 
 /// For each link: the node its frame is rigidly attached to (`None`: the base) and the constant
 /// transform from that node's frame to the link's.
-type Anchors = Vec<(Option<usize>, Transform)>;
+pub(super) type Anchors = Vec<(Option<usize>, Transform)>;
 
 /// The joint tree: one node per state-dependent elementary transform, in link order.
-fn nodes(
+pub(super) fn nodes(
     sym: &mut Sym,
     model: &Model,
     kin: &Kinematics,
@@ -265,7 +270,7 @@ fn nodes(
 }
 
 /// The joint's motion subspace `s` (a unit twist) scaled by `x`.
-fn along_axis(node: &Node, x: &Poly) -> Spatial {
+pub(super) fn along_axis(node: &Node, x: &Poly) -> Spatial {
     let mut out: Spatial = Default::default();
     let offset = match node.kind {
         ElementaryKind::Rotation => 0,
@@ -297,25 +302,9 @@ pub fn recursive(
     let inertias: Vec<SpatialInertia> =
         nodes.iter().map(|nd| SpatialInertia::from_pseudo(sym, &nd.inertia)).collect();
 
-    let (twists, accelerations) = forward(sym, &nodes, gravity_vector, None);
-    let mut wrenches: Vec<Spatial> = Vec::with_capacity(nodes.len());
-    for k in 0..nodes.len() {
-        let f = body_wrench(sym, &inertias[k], &twists[k], &accelerations[k]);
-        wrenches.push(f);
-    }
-    // Backward: each node's wrench carries its subtree; the joint takes its axis component.
-    let mut joint_forces = vec![Poly::zero(); nodes.len()];
-    for k in (0..nodes.len()).rev() {
-        joint_forces[k] = project(&nodes[k], &wrenches[k]);
-        if let Some(p) = nodes[k].parent {
-            let up = force_to_parent(sym, &nodes[k].x, &wrenches[k]);
-            for i in 0..6 {
-                wrenches[p][i] = sym.add(&wrenches[p][i], &up[i]);
-            }
-            wrenches[p] = share6(sym, wrenches[p].clone());
-        }
-    }
-    let nonlinear_effects = generalized(sym, &nodes, &joint_forces, n);
+    let nonlinear_effects = newton_euler(sym, &nodes, &inertias, gravity_vector, n);
+    let coriolis_vector = newton_euler(sym, &nodes, &inertias, &Default::default(), n);
+    let coriolis_matrix = super::coriolis::coriolis_matrix(sym, &nodes, n);
 
     // Composite rigid bodies: H over the joints, then M = Aᵀ H A with A_kj = ∂a_k/∂q_j.
     let mut composite: Vec<PseudoInertia> = nodes.iter().map(|nd| nd.inertia.clone()).collect();
@@ -364,11 +353,45 @@ pub fn recursive(
             mass_matrix[b][a] = s;
         }
     }
-    Recursive { mass_matrix, nonlinear_effects }
+    Recursive { mass_matrix, nonlinear_effects, coriolis_vector, coriolis_matrix }
+}
+
+/// Newton–Euler with `q̈ = 0`: `C(q, q̇) q̇ + G(q)` with the base accelerating at `−g`.
+fn newton_euler(
+    sym: &mut Sym,
+    nodes: &[Node],
+    inertias: &[SpatialInertia],
+    gravity_vector: &[Poly; 3],
+    n: usize,
+) -> Vec<Poly> {
+    let (twists, accelerations) = forward(sym, nodes, gravity_vector, None);
+    let mut wrenches: Vec<Spatial> = Vec::with_capacity(nodes.len());
+    for k in 0..nodes.len() {
+        let f = body_wrench(sym, &inertias[k], &twists[k], &accelerations[k]);
+        wrenches.push(f);
+    }
+    // Backward: each node's wrench carries its subtree; the joint takes its axis component.
+    let mut joint_forces = vec![Poly::zero(); nodes.len()];
+    for k in (0..nodes.len()).rev() {
+        joint_forces[k] = project(&nodes[k], &wrenches[k]);
+        if let Some(p) = nodes[k].parent {
+            let up = force_to_parent(sym, &nodes[k].x, &wrenches[k]);
+            for i in 0..6 {
+                wrenches[p][i] = sym.add(&wrenches[p][i], &up[i]);
+            }
+            wrenches[p] = share6(sym, wrenches[p].clone());
+        }
+    }
+    generalized(sym, nodes, &joint_forces, n)
 }
 
 /// `Q_j = Σ_k (∂a_k/∂q_j) τ_k`: joint forces back onto the coordinates (virtual work).
-fn generalized(sym: &mut Sym, nodes: &[Node], joint_forces: &[Poly], n: usize) -> Vec<Poly> {
+pub(super) fn generalized(
+    sym: &mut Sym,
+    nodes: &[Node],
+    joint_forces: &[Poly],
+    n: usize,
+) -> Vec<Poly> {
     let mut q = vec![Poly::zero(); n];
     for (node, tau) in nodes.iter().zip(joint_forces) {
         for (j, g) in node.gradient.iter().enumerate() {
@@ -385,7 +408,7 @@ fn generalized(sym: &mut Sym, nodes: &[Node], joint_forces: &[Poly], n: usize) -
 /// Newton–Euler's forward pass: every node's twist and acceleration. The base accelerates at
 /// −g, which puts gravity into every acceleration (and so into the wrenches). `qdd` holds the
 /// accelerations q̈ (as symbols), or `None` for q̈ = 0.
-fn forward(
+pub(super) fn forward(
     sym: &mut Sym,
     nodes: &[Node],
     gravity_vector: &[Poly; 3],
@@ -450,7 +473,12 @@ fn forward(
 }
 
 /// A body's wrench `f = I a + v ×* (I v)`, with `v ×* [n; f] = [ω × n + v × f; ω × f]`.
-fn body_wrench(sym: &mut Sym, inertia: &SpatialInertia, v: &Spatial, a: &Spatial) -> Spatial {
+pub(super) fn body_wrench(
+    sym: &mut Sym,
+    inertia: &SpatialInertia,
+    v: &Spatial,
+    a: &Spatial,
+) -> Spatial {
     let ia = inertia.apply(sym, a);
     let iv = inertia.apply(sym, v);
     let wn = cross(sym, &v[..3], &iv[..3]);

@@ -1,0 +1,325 @@
+//! The Christoffel-consistent Coriolis matrix C(q, q̇) by a recursion over the joint tree, run on
+//! symbols: O(n²) code instead of the O(n³) Christoffel symbols of eq. 3.57.
+//!
+//! Echeandia and Wensing (2021, "Numerical methods to compute the Coriolis matrix and Christoffel
+//! symbols for rigid-body systems", J. Comput. Nonlinear Dynam. 16(9)) write the Christoffel C of
+//! a tree of bodies with velocities `v_i = J_i(q) q̇` (spatial, ground coordinates) and ground
+//! inertias `I_i(q)` as
+//!
+//! ```text
+//! C = Σ_i J_iᵀ (I_i J̇_i + B_i J_i),   B(I, v) w = ½ [v ×* (I w) − I (v × w) + w ×* (I v)],
+//! ```
+//!
+//! which is the unique C with C(q, q̇) q̇ the Coriolis and centrifugal forces, Christoffel symbols
+//! symmetric in their first two indices, and `Ṁ − 2C = J̇ᵀIJ − JᵀIJ̇ − Jᵀ (Iv)×̄ J` skew. In
+//! ground coordinates a joint's motion axis `S_k` (a unit twist in its own frame) is a column of
+//! every descendant's Jacobian, and `Ṡ_k = v_k × S_k`; summing over the subtree gives, for node
+//! `j` an ancestor of (or equal to) node `k`,
+//!
+//! ```text
+//! C_jk = S_jᵀ F_k,                          F_k = I_k^C Ṡ_k + B_k^C S_k,
+//! C_kj = (I_k^C S_k)ᵀ Ṡ_j + (B_k^{Cᵀ} S_k)ᵀ S_j,
+//! ```
+//!
+//! with `I^C`, `B^C` the sums over the subtree (plain sums: everything is in ground coordinates).
+//! That is O(n) composites and one or two 6-vector products per ancestor pair.
+//!
+//! Joints here are the model's state-dependent elementary transforms (nodes) with arguments
+//! `a(q)`; the recursion gives the node-space C_a and H for `ȧ = G q̇`, `G_kj = ∂a_k/∂q_j`. The
+//! first-kind Christoffel symbols of the pulled-back metric `M = Gᵀ H G` are
+//! `Gᵀ Γ_a G G + Gᵀ H ∂²a/∂q²` (differentiate `Gᵀ H G` and collect), so `C = Gᵀ C_a G + Gᵀ H Ġ`,
+//! which is exact for nodes driven by several coordinates or by a nonlinear function of them.
+
+use super::kinematics::Transform;
+use super::recursive::{add_pseudo, congruence, cross, Node, Spatial, SpatialInertia, Vec3};
+use crate::model::ElementaryKind;
+use crate::sym::{Poly, Rational, Sym};
+
+/// `v × w` for motion vectors `[ω; v]`: `[ω × w_ω; ω × w_v + v × w_ω]`.
+fn motion_cross(sym: &mut Sym, v: &Spatial, w: &Spatial) -> Spatial {
+    let a = cross(sym, &v[..3], &w[..3]);
+    let b = cross(sym, &v[..3], &w[3..]);
+    let c = cross(sym, &v[3..], &w[..3]);
+    let mut out: Spatial = Default::default();
+    for i in 0..3 {
+        out[i] = a[i].clone();
+        out[3 + i] = sym.add(&b[i], &c[i]);
+    }
+    out
+}
+
+/// `v ×* f` for a motion `[ω; v]` and a force `[n; f]`: `[ω × n + v × f; ω × f]`.
+fn force_cross(sym: &mut Sym, v: &Spatial, f: &Spatial) -> Spatial {
+    let a = cross(sym, &v[..3], &f[..3]);
+    let b = cross(sym, &v[3..], &f[3..]);
+    let c = cross(sym, &v[..3], &f[3..]);
+    let mut out: Spatial = Default::default();
+    for i in 0..3 {
+        out[i] = sym.add(&a[i], &b[i]);
+        out[3 + i] = c[i].clone();
+    }
+    out
+}
+
+/// `aᵀ b` over six components.
+fn dot(sym: &mut Sym, a: &Spatial, b: &Spatial) -> Poly {
+    let mut s = Poly::zero();
+    for i in 0..6 {
+        if a[i].is_zero() || b[i].is_zero() {
+            continue;
+        }
+        let t = sym.mul(&a[i], &b[i]);
+        s = sym.add(&s, &t);
+    }
+    s
+}
+
+fn share(sym: &mut Sym, v: Spatial) -> Spatial {
+    v.map(|p| sym.share(p))
+}
+
+/// A 6×6 matrix, row-major, of a map from motions to forces.
+type Matrix6 = [[Poly; 6]; 6];
+
+fn apply6(sym: &mut Sym, m: &Matrix6, w: &Spatial) -> Spatial {
+    let mut out: Spatial = Default::default();
+    for r in 0..6 {
+        for c in 0..6 {
+            if m[r][c].is_zero() || w[c].is_zero() {
+                continue;
+            }
+            let t = sym.mul(&m[r][c], &w[c]);
+            out[r] = sym.add(&out[r], &t);
+        }
+    }
+    share(sym, out)
+}
+
+fn apply6_transposed(sym: &mut Sym, m: &Matrix6, w: &Spatial) -> Spatial {
+    let mut out: Spatial = Default::default();
+    for c in 0..6 {
+        for r in 0..6 {
+            if m[r][c].is_zero() || w[r].is_zero() {
+                continue;
+            }
+            let t = sym.mul(&m[r][c], &w[r]);
+            out[c] = sym.add(&out[c], &t);
+        }
+    }
+    share(sym, out)
+}
+
+/// `B(I, v)` as a matrix: column `c` is `B e_c`.
+fn body_coriolis(sym: &mut Sym, inertia: &SpatialInertia, v: &Spatial) -> Matrix6 {
+    let iv = inertia.apply(sym, v);
+    let half = Poly::constant(Rational::new(1, 2).expect("½"));
+    let mut b: Matrix6 = Default::default();
+    for c in 0..6 {
+        let mut e: Spatial = Default::default();
+        e[c] = Poly::one();
+        let ie = inertia.apply(sym, &e);
+        let first = force_cross(sym, v, &ie);
+        let ve = motion_cross(sym, v, &e);
+        let second = inertia.apply(sym, &ve);
+        let third = force_cross(sym, &e, &iv);
+        for r in 0..6 {
+            let s = sym.sub(&first[r], &second[r]);
+            let s = sym.add(&s, &third[r]);
+            let s = sym.mul(&s, &half);
+            b[r][c] = sym.share(s);
+        }
+    }
+    b
+}
+
+/// The node's motion axis in ground coordinates, for a node frame at `world`:
+/// `[R e; p × R e]` (rotation about axis e) or `[0; R e]` (translation).
+fn ground_axis(sym: &mut Sym, node: &Node, world: &Transform) -> Spatial {
+    let e: Vec3 = [
+        world.r[0][node.axis].clone(),
+        world.r[1][node.axis].clone(),
+        world.r[2][node.axis].clone(),
+    ];
+    let mut out: Spatial = Default::default();
+    match node.kind {
+        ElementaryKind::Rotation => {
+            let pe = cross(sym, &world.p, &e);
+            for i in 0..3 {
+                out[i] = e[i].clone();
+                out[3 + i] = pe[i].clone();
+            }
+        }
+        ElementaryKind::Translation => {
+            for i in 0..3 {
+                out[3 + i] = e[i].clone();
+            }
+        }
+    }
+    share(sym, out)
+}
+
+/// `C(q, q̇)` (row k, column j: `(C q̇)_k = Σ_j C_kj q̇_j`), full n×n.
+pub(super) fn coriolis_matrix(sym: &mut Sym, nodes: &[Node], n: usize) -> Vec<Vec<Poly>> {
+    let nk = nodes.len();
+    // Ground poses, axes, twists and inertias of the nodes.
+    let mut world: Vec<Transform> = Vec::with_capacity(nk);
+    let mut axes: Vec<Spatial> = Vec::with_capacity(nk);
+    let mut twists: Vec<Spatial> = Vec::with_capacity(nk);
+    let mut ground_inertia = Vec::with_capacity(nk);
+    for node in nodes {
+        let pose = match node.parent {
+            Some(p) => world[p].compose(sym, &node.x),
+            None => node.x.clone(),
+        };
+        let s = ground_axis(sym, node, &pose);
+        let mut rate = Poly::zero();
+        for (j, g) in node.gradient.iter().enumerate() {
+            if g.is_zero() {
+                continue;
+            }
+            let qd = sym.vel(j);
+            let t = sym.mul(g, &qd);
+            rate = sym.add(&rate, &t);
+        }
+        let rate = sym.share(rate);
+        let mut v: Spatial = match node.parent {
+            Some(p) => twists[p].clone(),
+            None => Spatial::default(),
+        };
+        for i in 0..6 {
+            if s[i].is_zero() {
+                continue;
+            }
+            let t = sym.mul(&s[i], &rate);
+            v[i] = sym.add(&v[i], &t);
+        }
+        let v = share(sym, v);
+        ground_inertia.push(congruence(sym, &pose, &node.inertia));
+        world.push(pose);
+        axes.push(s);
+        twists.push(v);
+    }
+    // Subtree composites: I^C as a pseudo-inertia, B^C as a matrix.
+    let mut composite = ground_inertia;
+    let mut coriolis_composite: Vec<Matrix6> = Vec::with_capacity(nk);
+    for k in 0..nk {
+        let inertia = SpatialInertia::from_pseudo(sym, &composite[k]);
+        coriolis_composite.push(body_coriolis(sym, &inertia, &twists[k]));
+    }
+    for k in (0..nk).rev() {
+        if let Some(p) = nodes[k].parent {
+            composite[p] = add_pseudo(sym, &composite[p], &composite[k]);
+            for r in 0..6 {
+                for c in 0..6 {
+                    let s = sym.add(&coriolis_composite[p][r][c], &coriolis_composite[k][r][c]);
+                    coriolis_composite[p][r][c] = sym.share(s);
+                }
+            }
+        }
+    }
+    let mut rate_axes: Vec<Spatial> = Vec::with_capacity(nk);
+    let mut f: Vec<Spatial> = Vec::with_capacity(nk);
+    let mut r1: Vec<Spatial> = Vec::with_capacity(nk);
+    let mut r2: Vec<Spatial> = Vec::with_capacity(nk);
+    for k in 0..nk {
+        let sd = motion_cross(sym, &twists[k], &axes[k]);
+        let sd = share(sym, sd);
+        let ic = SpatialInertia::from_pseudo(sym, &composite[k]);
+        let ic_sd = ic.apply(sym, &sd);
+        let bc_s = apply6(sym, &coriolis_composite[k], &axes[k]);
+        let mut fk: Spatial = Default::default();
+        for i in 0..6 {
+            fk[i] = sym.add(&ic_sd[i], &bc_s[i]);
+        }
+        f.push(share(sym, fk));
+        r1.push(ic.apply(sym, &axes[k]));
+        r2.push(apply6_transposed(sym, &coriolis_composite[k], &axes[k]));
+        rate_axes.push(sd);
+    }
+    // Node space: C_a and, where some node's gradient depends on q, H.
+    let mut ca = vec![vec![Poly::zero(); nk]; nk];
+    for k in 0..nk {
+        let mut j = Some(k);
+        while let Some(a) = j {
+            ca[a][k] = dot(sym, &axes[a], &f[k]);
+            ca[a][k] = sym.share(ca[a][k].clone());
+            if a != k {
+                let x = dot(sym, &r1[k], &rate_axes[a]);
+                let y = dot(sym, &r2[k], &axes[a]);
+                let s = sym.add(&x, &y);
+                ca[k][a] = sym.share(s);
+            }
+            j = nodes[a].parent;
+        }
+    }
+    let gradient_rates: Vec<Vec<Poly>> = nodes
+        .iter()
+        .map(|node| {
+            node.gradient
+                .iter()
+                .map(|g| {
+                    let mut s = Poly::zero();
+                    for i in 0..n {
+                        let d = sym.diff(g, i);
+                        if d.is_zero() {
+                            continue;
+                        }
+                        let qd = sym.vel(i);
+                        let t = sym.mul(&d, &qd);
+                        s = sym.add(&s, &t);
+                    }
+                    s
+                })
+                .collect()
+        })
+        .collect();
+    let moving_gradients = gradient_rates.iter().flatten().any(|p| !p.is_zero());
+    let mut h = vec![vec![Poly::zero(); nk]; nk];
+    if moving_gradients {
+        for k in 0..nk {
+            let mut j = Some(k);
+            while let Some(a) = j {
+                h[a][k] = dot(sym, &axes[a], &r1[k]);
+                h[a][k] = sym.share(h[a][k].clone());
+                h[k][a] = h[a][k].clone();
+                j = nodes[a].parent;
+            }
+        }
+    }
+    // D = C_a G + H Ġ (nodes × coordinates), then C = Gᵀ D.
+    let mut d = vec![vec![Poly::zero(); n]; nk];
+    for k in 0..nk {
+        for b in 0..n {
+            let mut s = Poly::zero();
+            for l in 0..nk {
+                let g = &nodes[l].gradient[b];
+                if !g.is_zero() && !ca[k][l].is_zero() {
+                    let t = sym.mul(&ca[k][l], g);
+                    s = sym.add(&s, &t);
+                }
+                let gd = &gradient_rates[l][b];
+                if !gd.is_zero() && !h[k][l].is_zero() {
+                    let t = sym.mul(&h[k][l], gd);
+                    s = sym.add(&s, &t);
+                }
+            }
+            d[k][b] = sym.share(s);
+        }
+    }
+    let mut c = vec![vec![Poly::zero(); n]; n];
+    for a in 0..n {
+        for b in 0..n {
+            let mut s = Poly::zero();
+            for k in 0..nk {
+                let g = &nodes[k].gradient[a];
+                if g.is_zero() || d[k][b].is_zero() {
+                    continue;
+                }
+                let t = sym.mul(g, &d[k][b]);
+                s = sym.add(&s, &t);
+            }
+            c[a][b] = s;
+        }
+    }
+    c
+}

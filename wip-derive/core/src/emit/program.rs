@@ -1,0 +1,406 @@
+//! Straight-line programs and their outputs as tokens.
+//!
+//! A short program is one `let` per instruction:
+//! ```text
+//! let (__wip_0, __wip_1) = sin_cos(__wip_q[1]); let __wip_2 = __wip_k[3] * __wip_1; …
+//! ```
+//! Every `let` opens a lexical scope nested in the previous one, and LLVM's debug-info emitter
+//! recurses once per scope (llvm/llvm-project#92724: rustc overflows its stack on functions of a
+//! few thousand `let`s in a debug build). A long program is therefore written by dependency
+//! level, each level's instructions bound together by one tuple `let`, at most
+//! [`BINDINGS_PER_LET`] at a time, so the nesting depth is the program's depth, not its length:
+//! ```text
+//! let (__wip_0, __wip_1, (__wip_2, __wip_3)) = (__wip_k[0] * __wip_q[0], …, sin_cos(__wip_q[2]));
+//! ```
+
+use proc_macro2::{Literal, TokenStream};
+use quote::{format_ident, quote};
+
+use crate::model::{Model, ScalarType};
+use crate::plan::{FormInputs, FormOperands, Output};
+use crate::schedule::{Instr, Operand, Term};
+use crate::sym::Rational;
+
+/// Programs longer than this are written by dependency level.
+pub const GROUPED_FROM: usize = 1000;
+
+/// Most bindings in one tuple `let`.
+pub const BINDINGS_PER_LET: usize = 64;
+
+/// An unsuffixed integer literal, so indices read `3` rather than `3usize`.
+pub fn u(i: usize) -> Literal {
+    Literal::usize_unsuffixed(i)
+}
+
+fn local(i: usize) -> proc_macro2::Ident {
+    format_ident!("__wip_{}", i)
+}
+
+fn lit_f64(r: Rational) -> TokenStream {
+    let x = r.to_f64();
+    let l = Literal::f64_unsuffixed(x);
+    quote!(::wip_runtime::__private::lit::<T>(#l))
+}
+
+/// Renders operands, instructions and outputs for one model.
+pub struct Render<'m> {
+    /// The model (for field loads).
+    pub model: &'m Model,
+}
+
+impl Render<'_> {
+    /// One operand.
+    pub fn operand(&self, op: Operand) -> TokenStream {
+        match op {
+            Operand::Lit(r) => lit_f64(r),
+            Operand::Const(i) => {
+                let i = u(i);
+                quote!(__wip_k[#i])
+            }
+            Operand::Local(i) => {
+                let id = local(i);
+                quote!(#id)
+            }
+            Operand::Q(j) => {
+                let j = u(j);
+                quote!(__wip_q[#j])
+            }
+            Operand::Qd(j) => {
+                let j = u(j);
+                quote!(__wip_qd[#j])
+            }
+            Operand::Nu(j) => {
+                let j = u(j);
+                quote!(__wip_nu[#j])
+            }
+            Operand::Param(i) => {
+                let id = format_ident!("__wip_p{}", i);
+                quote!(#id)
+            }
+            Operand::Pi => quote!(<T as ::wip_runtime::__private::nalgebra::RealField>::pi()),
+        }
+    }
+
+    fn term(&self, t: &Term) -> TokenStream {
+        match (t.coeff, t.factor) {
+            (Some(c), Some(f)) => {
+                let (c, f) = (self.operand(c), self.operand(f));
+                quote!(#c * #f)
+            }
+            (Some(x), None) | (None, Some(x)) => self.operand(x),
+            (None, None) => lit_f64(Rational::ONE),
+        }
+    }
+
+    /// The right-hand side of one instruction.
+    fn value(&self, i: &Instr) -> TokenStream {
+        match i {
+            Instr::Mul { a, b, .. } => {
+                let (a, b) = (self.operand(*a), self.operand(*b));
+                quote!(#a * #b)
+            }
+            Instr::Recip { a, .. } => {
+                let a = self.operand(*a);
+                quote!(::wip_runtime::__private::nalgebra::one::<T>() / #a)
+            }
+            Instr::SinCos { arg, .. } => {
+                let a = self.operand(*arg);
+                quote!(<T as ::wip_runtime::__private::nalgebra::ComplexField>::sin_cos(#a))
+            }
+            Instr::Sum { terms, .. } => {
+                let mut e = TokenStream::new();
+                // Put a positive term first so the sum reads naturally.
+                let first = terms.iter().position(|t| !t.negative).unwrap_or(0);
+                let order = std::iter::once(first).chain((0..terms.len()).filter(|&k| k != first));
+                for (n, k) in order.enumerate() {
+                    let t = &terms[k];
+                    let x = self.term(t);
+                    e.extend(match (n, t.negative) {
+                        (0, false) => quote!(#x),
+                        (0, true) => quote!(-#x),
+                        (_, false) => quote!(+ #x),
+                        (_, true) => quote!(- #x),
+                    });
+                }
+                e
+            }
+        }
+    }
+
+    /// The pattern an instruction binds.
+    fn pattern(i: &Instr) -> TokenStream {
+        match i {
+            Instr::Mul { dst, .. } | Instr::Recip { dst, .. } | Instr::Sum { dst, .. } => {
+                let d = local(*dst);
+                quote!(#d)
+            }
+            Instr::SinCos { sin, cos, .. } => {
+                let (s, c) = (local(*sin), local(*cos));
+                quote!((#s, #c))
+            }
+        }
+    }
+
+    /// A program as statements (see the module docs for the two layouts).
+    pub fn instrs(&self, instrs: &[Instr]) -> TokenStream {
+        if instrs.len() <= GROUPED_FROM {
+            let mut out = TokenStream::new();
+            for i in instrs {
+                let (p, v) = (Self::pattern(i), self.value(i));
+                out.extend(quote!(let #p = #v;));
+            }
+            return out;
+        }
+        let mut out = TokenStream::new();
+        for level in levels(instrs) {
+            for chunk in level.chunks(BINDINGS_PER_LET) {
+                let pats = chunk.iter().map(|&i| Self::pattern(&instrs[i]));
+                let vals = chunk.iter().map(|&i| self.value(&instrs[i]));
+                out.extend(quote!(let (#(#pats,)*) = (#(#vals,)*);));
+            }
+        }
+        out
+    }
+
+    /// `let __wip_pN = <field>;` for the fields a parameter-level program reads.
+    pub fn field_loads(&self, instrs: &[Instr], outputs: &[Operand]) -> TokenStream {
+        let mut used = vec![false; self.model.parameters.len()];
+        let mut mark = |op: &Operand| {
+            if let Operand::Param(i) = op {
+                used[*i] = true;
+            }
+        };
+        for i in instrs {
+            for op in reads(i) {
+                mark(&op);
+            }
+        }
+        outputs.iter().for_each(mark);
+        let mut out = TokenStream::new();
+        for (i, p) in self.model.parameters.iter().enumerate() {
+            if !used[i] {
+                continue;
+            }
+            let id = format_ident!("__wip_p{}", i);
+            let field = &p.ident;
+            let value = match p.ty {
+                ScalarType::F64 => quote!(self.#field),
+                ScalarType::F32 => quote!(::core::convert::Into::<f64>::into(self.#field)),
+            };
+            out.extend(quote!(let #id = ::wip_runtime::__private::lit::<T>(#value);));
+        }
+        out
+    }
+
+    /// A program and its output as a function body.
+    pub fn body(&self, instrs: &[Instr], output: &Output) -> TokenStream {
+        let code = self.instrs(instrs);
+        let tail = match output {
+            Output::Matrix { rows, cols, entries } => {
+                let assign = entries.iter().map(|&(r, c, op)| {
+                    let (v, r, c) = (self.operand(op), u(r), u(c));
+                    quote!(__wip_out[(#r, #c)] = #v;)
+                });
+                let (r, c) = (u(*rows), u(*cols));
+                quote! {
+                    let mut __wip_out = ::wip_runtime::__private::nalgebra::SMatrix::<T, #r, #c>::zeros();
+                    #(#assign)*
+                    __wip_out
+                }
+            }
+            Output::Vector { len, entries } => {
+                let assign = entries.iter().map(|&(k, op)| {
+                    let (v, k) = (self.operand(op), u(k));
+                    quote!(__wip_out[#k] = #v;)
+                });
+                let r = u(*len);
+                quote! {
+                    let mut __wip_out = ::wip_runtime::__private::nalgebra::SVector::<T, #r>::zeros();
+                    #(#assign)*
+                    __wip_out
+                }
+            }
+            Output::Scalar(op) => self.operand(*op),
+            Output::Christoffel { n, entries } => {
+                let mut assign = TokenStream::new();
+                for &(i, j, k, op) in entries {
+                    let v = self.operand(op);
+                    let (li, lj, lk) = (u(i), u(j), u(k));
+                    assign.extend(quote!(__wip_out[#li][#lj][#lk] = #v;));
+                    if i != j {
+                        assign.extend(quote!(__wip_out[#lj][#li][#lk] = #v;));
+                    }
+                }
+                let nn = u(*n);
+                quote! {
+                    let mut __wip_out = [[[::wip_runtime::__private::nalgebra::zero::<T>(); #nn]; #nn]; #nn];
+                    #assign
+                    __wip_out
+                }
+            }
+            Output::FrameArguments(items) => {
+                let n = u(self.model.coordinates.len());
+                let mut assign = TokenStream::new();
+                for (e, item) in items.iter().enumerate() {
+                    let e = u(e);
+                    let v = self.operand(item.value);
+                    assign.extend(quote!(__wip_out[#e].value = #v;));
+                    assign.extend(quote!(__wip_out[#e].gradient = ::wip_runtime::__private::nalgebra::SVector::<T, #n>::zeros();));
+                    for &(j, g) in &item.gradient {
+                        let (g, j) = (self.operand(g), u(j));
+                        assign.extend(quote!(__wip_out[#e].gradient[#j] = #g;));
+                    }
+                    let c = match item.convective {
+                        Some(c) => self.operand(c),
+                        None => quote!(::wip_runtime::__private::nalgebra::zero::<T>()),
+                    };
+                    assign.extend(quote!(__wip_out[#e].convective = #c;));
+                }
+                assign
+            }
+            Output::LinearForm { form, columns, inputs } => {
+                self.linear_form(form, columns, *inputs)
+            }
+            Output::Constants(slots) => {
+                let loads = self.field_loads(instrs, slots);
+                let values = slots.iter().map(|&op| self.operand(op));
+                return quote! { #loads #code [#(#values),*] };
+            }
+            Output::Inertias { .. } => {
+                unreachable!("pseudo-inertias are rendered by `inertias`")
+            }
+            Output::ParameterVector(entries) => {
+                let all: Vec<Operand> =
+                    entries.iter().flatten().flat_map(|&(a, b)| [a, b]).collect();
+                let loads = self.field_loads(instrs, &all);
+                let values = entries.iter().map(|terms| {
+                    let parts = terms.iter().map(|&(p, c)| match c {
+                        Operand::Lit(one) if one == Rational::ONE => self.operand(p),
+                        _ => {
+                            let (p, c) = (self.operand(p), self.operand(c));
+                            quote!(#p * #c)
+                        }
+                    });
+                    quote!(#(#parts)+*)
+                });
+                let len = u(entries.len());
+                return quote! {
+                    #loads
+                    #code
+                    ::wip_runtime::__private::nalgebra::SVector::<T, #len>::from_column_slice(&[#(#values),*])
+                };
+            }
+        };
+        quote! { #code #tail }
+    }
+
+    /// The bodies of `pseudo_inertias` and `gravity_vector`, which share one parameter-level
+    /// program; each keeps what it needs and the compiler drops the rest.
+    pub fn inertias(&self, instrs: &[Instr], output: &Output) -> (TokenStream, TokenStream) {
+        let Output::Inertias { links, gravity } = output else {
+            unreachable!("an inertias output")
+        };
+        let code = self.instrs(instrs);
+        let mut all: Vec<Operand> = links.iter().flatten().copied().collect();
+        all.extend(gravity.iter().copied());
+        let loads = self.field_loads(instrs, &all);
+        let assign = links.iter().enumerate().map(|(i, e)| {
+            let e = e.iter().map(|&op| self.operand(op));
+            let i = u(i);
+            quote!(__wip_out[#i] = ::wip_runtime::__private::nalgebra::Matrix4::<T>::new(#(#e),*);)
+        });
+        let gv = gravity.iter().map(|&op| self.operand(op));
+        (
+            quote! { #loads #code #(#assign)* },
+            quote! { #loads #code ::wip_runtime::__private::nalgebra::Vector3::<T>::new(#(#gv),*) },
+        )
+    }
+
+    /// `let mut __wip_out = zeros(); __wip_out[(k, col)] = Σ m·a[j] + Σ c·v[j] + g; …`.
+    fn linear_form(
+        &self,
+        ops: &FormOperands,
+        columns: &[usize],
+        inputs: FormInputs,
+    ) -> TokenStream {
+        let (acc, vel) = match inputs {
+            FormInputs::Acceleration => (quote!(__wip_qdd), quote!(__wip_qd)),
+            FormInputs::Reference => (quote!(__wip_qdd_r), quote!(__wip_qd_r)),
+            FormInputs::Independent => (quote!(__wip_nud), quote!(__wip_nu)),
+        };
+        let rows = ops.g.len();
+        let mut assign = TokenStream::new();
+        for k in 0..rows {
+            for (col, &p) in columns.iter().enumerate() {
+                let mut terms = Vec::new();
+                for &(j, op) in &ops.m[k][p] {
+                    let (v, j) = (self.operand(op), u(j));
+                    terms.push(quote!(#v * #acc[#j]));
+                }
+                for &(j, op) in &ops.c[k][p] {
+                    let (v, j) = (self.operand(op), u(j));
+                    terms.push(quote!(#v * #vel[#j]));
+                }
+                if let Some(op) = ops.g[k][p] {
+                    terms.push(self.operand(op));
+                }
+                if terms.is_empty() {
+                    continue;
+                }
+                let (kl, cl) = (u(k), u(col));
+                assign.extend(quote!(__wip_out[(#kl, #cl)] = #(#terms)+*;));
+            }
+        }
+        let (rl, cols) = (u(rows), u(columns.len()));
+        quote! {
+            let mut __wip_out = ::wip_runtime::__private::nalgebra::SMatrix::<T, #rl, #cols>::zeros();
+            #assign
+            __wip_out
+        }
+    }
+}
+
+/// The operands an instruction reads.
+fn reads(i: &Instr) -> Vec<Operand> {
+    match i {
+        Instr::Mul { a, b, .. } => vec![*a, *b],
+        Instr::Recip { a, .. } | Instr::SinCos { arg: a, .. } => vec![*a],
+        Instr::Sum { terms, .. } => {
+            terms.iter().flat_map(|t| t.coeff.into_iter().chain(t.factor)).collect()
+        }
+    }
+}
+
+/// Instruction indices by dependency level (an instruction's level is one more than the highest
+/// level of the locals it reads), each level in program order.
+fn levels(instrs: &[Instr]) -> Vec<Vec<usize>> {
+    let mut level_of_local: Vec<usize> = Vec::new();
+    let mut out: Vec<Vec<usize>> = Vec::new();
+    for (index, i) in instrs.iter().enumerate() {
+        let level = reads(i)
+            .iter()
+            .filter_map(|op| match op {
+                Operand::Local(l) => Some(level_of_local[*l] + 1),
+                _ => None,
+            })
+            .max()
+            .unwrap_or(0);
+        let defined: Vec<usize> = match i {
+            Instr::Mul { dst, .. } | Instr::Recip { dst, .. } | Instr::Sum { dst, .. } => {
+                vec![*dst]
+            }
+            Instr::SinCos { sin, cos, .. } => vec![*sin, *cos],
+        };
+        for d in defined {
+            if level_of_local.len() <= d {
+                level_of_local.resize(d + 1, 0);
+            }
+            level_of_local[d] = level;
+        }
+        if out.len() <= level {
+            out.resize(level + 1, Vec::new());
+        }
+        out[level].push(index);
+    }
+    out
+}

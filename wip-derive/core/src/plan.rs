@@ -1,0 +1,1006 @@
+//! Stage 5b: one plan per generated function, between the derivation and the tokens.
+//!
+//! A [`FunctionPlan`] says what a generated function computes (its name and trait), how (the
+//! [`Form`] chosen and either a straight-line [`Instr`] program with its [`Output`] layout, or a
+//! [`Composition`] of other generated functions) and what it costs per call ([`OpCount`]). This
+//! is the only place where candidate derivations are compared and operations counted: every
+//! state-level product and sum is an instruction of the program, so the counts are the program's
+//! own. `emit` renders plans and decides nothing.
+//!
+//! Each candidate is scheduled once, on a copy of the constants table; the winner's copy (the
+//! table plus the slots the winner added) becomes the table. Constant slots are interned in
+//! creation order, so the outcome, like the tokens, depends on the model only.
+
+use crate::dynamics::regressor::{LinearForm, Regressor};
+use crate::dynamics::Derived;
+use crate::schedule::{count_ops, ConstTable, Instr, Level, OpCount, Operand, Scheduler, Term};
+use crate::sym::{Poly, Sym};
+
+/// Which derivation a generated function's code comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Form {
+    /// The expanded Lagrangian closed form (eqs. 3.48, 3.57–3.60, 3.58).
+    Lagrangian,
+    /// The symbolic composite-rigid-body recursion.
+    CompositeRigidBody,
+    /// The symbolic Newton–Euler recursion.
+    NewtonEuler,
+    /// The symbolic Christoffel-consistent recursion of Echeandia and Wensing (2021).
+    CoriolisRecursion,
+    /// Other generated functions combined numerically (`SᵀMS`, `C(q, e_i)`, …).
+    Composed,
+    /// The only derivation there is (no alternative was compared).
+    Direct,
+}
+
+impl Form {
+    /// How the rendered equations name it.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Form::Lagrangian => "Lagrangian closed form",
+            Form::CompositeRigidBody => "composite-rigid-body recursion",
+            Form::NewtonEuler => "Newton-Euler recursion",
+            Form::CoriolisRecursion => "Christoffel-consistent recursion",
+            Form::Composed => "composed from the unreduced functions",
+            Form::Direct => "closed form",
+        }
+    }
+}
+
+/// The trait a generated function belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Trait {
+    /// `wip_runtime::Model`.
+    Model,
+    /// `wip_runtime::Actuated`.
+    Actuated,
+    /// `wip_runtime::Constrained`.
+    Constrained,
+    /// `wip_runtime::Regressor`.
+    Regressor,
+    /// `wip_runtime::ReducedRegressor`.
+    ReducedRegressor,
+}
+
+/// One elementary transform's argument in the program: value, non-zero gradient entries and the
+/// convective term.
+#[derive(Clone, Debug)]
+pub struct FrameOutput {
+    /// `a(q)`.
+    pub value: Operand,
+    /// `(j, ∂a/∂q_j)` for the non-zero entries.
+    pub gradient: Vec<(usize, Operand)>,
+    /// `q̇ᵀ ∇²a q̇`, if not zero.
+    pub convective: Option<Operand>,
+}
+
+/// A linear form's coefficients as operands: per row `k` and standard parameter `p`, the
+/// operands multiplying each acceleration and velocity, and the rest.
+#[derive(Clone, Debug)]
+pub struct FormOperands {
+    /// `[k][p]`: `(j, coefficient of a_j)`.
+    pub m: Vec<Vec<Vec<(usize, Operand)>>>,
+    /// `[k][p]`: `(j, coefficient of v_j)`.
+    pub c: Vec<Vec<Vec<(usize, Operand)>>>,
+    /// `[k][p]`: the rest.
+    pub g: Vec<Vec<Option<Operand>>>,
+}
+
+impl FormOperands {
+    /// Operations of `Y[k][col] = Σ m a + Σ c v + g` over the chosen columns.
+    fn assembly_ops(&self, columns: &[usize]) -> OpCount {
+        let mut ops = OpCount::default();
+        for k in 0..self.g.len() {
+            for &p in columns {
+                let terms =
+                    self.m[k][p].len() + self.c[k][p].len() + usize::from(self.g[k][p].is_some());
+                ops.mul += self.m[k][p].len() + self.c[k][p].len();
+                ops.add += terms.saturating_sub(1);
+            }
+        }
+        ops
+    }
+}
+
+/// Which arrays a linear form reads as its accelerations and velocities.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FormInputs {
+    /// `(q̈, q̇)`: the regressor Y.
+    Acceleration,
+    /// `(q̈_r, q̇_r)`: the Slotine–Li regressor Φ.
+    Reference,
+    /// `(ν̇, ν)`: the reduced regressor Ȳ.
+    Independent,
+}
+
+/// Where a program's results go.
+#[derive(Clone, Debug)]
+pub enum Output {
+    /// An `rows × cols` matrix with the listed entries, zero elsewhere.
+    Matrix { rows: usize, cols: usize, entries: Vec<(usize, usize, Operand)> },
+    /// A vector of `len` with the listed entries, zero elsewhere.
+    Vector { len: usize, entries: Vec<(usize, Operand)> },
+    /// One number.
+    Scalar(Operand),
+    /// `out[i][j][k]` for the listed `(i, j, k)` with `i ≤ j`, mirrored to `out[j][i][k]`.
+    Christoffel { n: usize, entries: Vec<(usize, usize, usize, Operand)> },
+    /// The frame arguments, in order.
+    FrameArguments(Vec<FrameOutput>),
+    /// A regressor `rows × columns.len()`: column `col` is standard parameter `columns[col]`.
+    LinearForm { form: FormOperands, columns: Vec<usize>, inputs: FormInputs },
+    /// The constants array.
+    Constants(Vec<Operand>),
+    /// Each link's pseudo-inertia (row-major) and the gravity vector.
+    Inertias { links: Vec<[Operand; 16]>, gravity: [Operand; 3] },
+    /// A parameter vector: each entry `Σ P_p · c`, `(P_p, c)` operands.
+    ParameterVector(Vec<Vec<(Operand, Operand)>>),
+}
+
+/// A generated function computed from other generated functions of the same model.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Composition {
+    /// `c_ijk = C(q, e_i)_kj`: C is linear in q̇.
+    ChristoffelFromCoriolis,
+    /// `M̄ = Sᵀ M S`.
+    ReducedMassMatrix,
+    /// `C̄ = Sᵀ (M Ṡ + C S)` at `q̇ = S ν`.
+    ReducedCoriolisMatrix,
+    /// `C̄ ν = Sᵀ (M Ṡ ν + C q̇)` at `q̇ = S ν`.
+    ReducedCoriolisVector,
+    /// `Ḡ = Sᵀ G`.
+    ReducedGravity,
+    /// `C̄ ν + Ḡ = Sᵀ (M Ṡ ν + C q̇ + G)` at `q̇ = S ν`.
+    ReducedNonlinearEffects,
+    /// `B̄ = Sᵀ B`.
+    ReducedInputMatrix,
+    /// `Φ = Y(q, 0, q̈_r) + ¼ [Y(q, q̇ + q̇_r, 0) − Y(q, q̇ − q̇_r, 0)]`.
+    SlotineLiByPolarisation,
+    /// `Y_b`: the listed columns of Y.
+    BaseColumns(Vec<usize>),
+}
+
+/// A function's body.
+#[derive(Clone, Debug)]
+pub enum Body {
+    /// Straight-line code, then the outputs.
+    Program {
+        /// The instructions.
+        instrs: Vec<Instr>,
+        /// Where the results go.
+        output: Output,
+        /// Velocity atoms from this index on are ν (reduced dynamics).
+        independent_from: Option<usize>,
+    },
+    /// Other generated functions, combined numerically.
+    Composed(Composition),
+}
+
+/// One generated function.
+#[derive(Clone, Debug)]
+pub struct FunctionPlan {
+    /// Its trait.
+    pub owner: Trait,
+    /// Its name without the `_with` suffix, as `OPERATION_COUNTS` lists it.
+    pub name: &'static str,
+    /// The derivation it comes from.
+    pub form: Form,
+    /// Whether another form was compared with the chosen one.
+    pub compared: bool,
+    /// The code.
+    pub body: Body,
+    /// Operations per call.
+    pub ops: OpCount,
+}
+
+/// Every generated function of a model, in emission order.
+#[derive(Debug, Default)]
+pub struct Plan {
+    /// The functions; `constants` is last.
+    pub functions: Vec<FunctionPlan>,
+    /// Number of constant slots.
+    pub constant_count: usize,
+}
+
+impl Plan {
+    /// The function named `name`, if planned.
+    pub fn get(&self, name: &str) -> Option<&FunctionPlan> {
+        self.functions.iter().find(|f| f.name == name)
+    }
+
+    /// `(function, counts)` for `OPERATION_COUNTS` and the equations text: every per-call
+    /// function, and `constants`, the once-per-parameter-set part.
+    pub fn operation_counts(&self) -> Vec<(&'static str, OpCount)> {
+        const PARAMETER_LEVEL: [&str; 4] = [
+            "pseudo_inertias",
+            "standard_parameters",
+            "base_parameters",
+            "reduced_base_parameters",
+        ];
+        self.functions
+            .iter()
+            .filter(|f| !PARAMETER_LEVEL.contains(&f.name))
+            .map(|f| (f.name, f.ops))
+            .collect()
+    }
+
+    fn ops(&self, name: &str) -> OpCount {
+        self.get(name).map_or_else(OpCount::default, |f| f.ops)
+    }
+
+    fn push(&mut self, f: FunctionPlan) {
+        self.functions.push(f);
+    }
+}
+
+/// A candidate program: instructions, outputs, counts, and the constants table it leaves.
+struct Candidate {
+    form: Form,
+    instrs: Vec<Instr>,
+    output: Output,
+    ops: OpCount,
+    consts: ConstTable,
+    independent_from: Option<usize>,
+}
+
+impl Candidate {
+    fn into_plan(
+        self,
+        owner: Trait,
+        name: &'static str,
+        compared: bool,
+    ) -> (FunctionPlan, ConstTable) {
+        (
+            FunctionPlan {
+                owner,
+                name,
+                form: self.form,
+                compared,
+                body: Body::Program {
+                    instrs: self.instrs,
+                    output: self.output,
+                    independent_from: self.independent_from,
+                },
+                ops: self.ops,
+            },
+            self.consts,
+        )
+    }
+}
+
+/// Schedules a state-level program with `build` on a copy of `consts`.
+fn candidate(
+    sym: &Sym,
+    consts: &ConstTable,
+    form: Form,
+    independent_from: Option<usize>,
+    build: impl FnOnce(&mut Scheduler<'_>) -> Output,
+) -> Candidate {
+    let mut table = consts.clone();
+    let (instrs, output) = {
+        let mut s = Scheduler::new(sym, Level::State, &mut table);
+        if let Some(n) = independent_from {
+            s = s.with_independent_velocities(n);
+        }
+        let output = build(&mut s);
+        (s.instrs, output)
+    };
+    let ops = count_ops(&instrs);
+    Candidate { form, instrs, output, ops, consts: table, independent_from }
+}
+
+/// Keeps the cheapest candidate (the first among equals), as `name`, and its constants table.
+fn choose(
+    plan: &mut Plan,
+    consts: &mut ConstTable,
+    owner: Trait,
+    name: &'static str,
+    candidates: Vec<Candidate>,
+) {
+    let compared = candidates.len() > 1;
+    let mut best: Option<Candidate> = None;
+    for c in candidates {
+        if best.as_ref().is_none_or(|b| c.ops.cost() < b.ops.cost()) {
+            best = Some(c);
+        }
+    }
+    let Some(best) = best else { return };
+    let (f, table) = best.into_plan(owner, name, compared);
+    *consts = table;
+    plan.push(f);
+}
+
+fn matrix(s: &mut Scheduler<'_>, entries: &[Vec<Poly>], cols: usize) -> Output {
+    let mut out = Vec::new();
+    for (i, row) in entries.iter().enumerate() {
+        for (j, p) in row.iter().enumerate() {
+            if !p.is_zero() {
+                out.push((i, j, s.value(p)));
+            }
+        }
+    }
+    Output::Matrix { rows: entries.len(), cols, entries: out }
+}
+
+/// A symmetric matrix: each entry of the upper triangle computed once, written to both.
+fn symmetric(s: &mut Scheduler<'_>, m: &[Vec<Poly>]) -> Output {
+    let n = m.len();
+    let mut entries = Vec::new();
+    for (j, row) in m.iter().enumerate() {
+        for (k, p) in row.iter().enumerate().skip(j) {
+            if p.is_zero() {
+                continue;
+            }
+            let op = s.value(p);
+            entries.push((j, k, op));
+            if j != k {
+                entries.push((k, j, op));
+            }
+        }
+    }
+    Output::Matrix { rows: n, cols: n, entries }
+}
+
+/// `Σ_t parts[t]` as a vector, every part in one program.
+fn vector_sum(s: &mut Scheduler<'_>, parts: &[&[Poly]]) -> Output {
+    let len = parts.first().map_or(0, |p| p.len());
+    let mut terms: Vec<Vec<Operand>> = vec![Vec::new(); len];
+    for part in parts {
+        for (k, p) in part.iter().enumerate() {
+            if !p.is_zero() {
+                terms[k].push(s.value(p));
+            }
+        }
+    }
+    let entries = terms
+        .into_iter()
+        .enumerate()
+        .filter(|(_, t)| !t.is_empty())
+        .map(|(k, t)| (k, s.sum(t.into_iter().map(Term::plus).collect())))
+        .collect();
+    Output::Vector { len, entries }
+}
+
+/// The Christoffel symbols `c_ijk`, `i ≤ j`, scheduled into `s`.
+fn christoffel_symbols(
+    s: &mut Scheduler<'_>,
+    c: &[Vec<Vec<Poly>>],
+) -> Vec<(usize, usize, usize, Operand)> {
+    let n = c.len();
+    let mut out = Vec::new();
+    for i in 0..n {
+        for j in i..n {
+            for k in 0..n {
+                if !c[i][j][k].is_zero() {
+                    out.push((i, j, k, s.value(&c[i][j][k])));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// `(C q̇)_k = Σ_{i≤j} c_ijk w_ij` with `w_ij = (2 − δ_ij) q̇_i q̇_j`, plus `extra[k]`.
+fn christoffel_vector(s: &mut Scheduler<'_>, c: &[Vec<Vec<Poly>>], extra: &[Poly]) -> Output {
+    let n = c.len();
+    let symbols = christoffel_symbols(s, c);
+    let mut weights: Vec<Vec<Option<Operand>>> = vec![vec![None; n]; n];
+    let mut terms: Vec<Vec<Term>> = vec![Vec::new(); n];
+    for &(i, j, k, op) in &symbols {
+        let w = match weights[i][j] {
+            Some(w) => w,
+            None => {
+                let w = if i == j {
+                    s.mul(Operand::Qd(i), Operand::Qd(i))
+                } else {
+                    let twice = s.sum(vec![Term::plus(Operand::Qd(i)), Term::plus(Operand::Qd(i))]);
+                    s.mul(twice, Operand::Qd(j))
+                };
+                weights[i][j] = Some(w);
+                w
+            }
+        };
+        terms[k].push(Term::product(op, w));
+    }
+    for (k, p) in extra.iter().enumerate() {
+        if !p.is_zero() {
+            let v = s.value(p);
+            terms[k].push(Term::plus(v));
+        }
+    }
+    let entries = terms
+        .into_iter()
+        .enumerate()
+        .filter(|(_, t)| !t.is_empty())
+        .map(|(k, t)| (k, s.sum(t)))
+        .collect();
+    Output::Vector { len: n, entries }
+}
+
+/// `C_kj = Σ_i c_ijk q̇_i` from the symbols.
+fn christoffel_matrix(s: &mut Scheduler<'_>, c: &[Vec<Vec<Poly>>]) -> Output {
+    let n = c.len();
+    let symbols = christoffel_symbols(s, c);
+    let mut terms: Vec<Vec<Vec<Term>>> = vec![vec![Vec::new(); n]; n];
+    for &(i, j, k, op) in &symbols {
+        terms[k][j].push(Term::product(op, Operand::Qd(i)));
+        if i != j {
+            terms[k][i].push(Term::product(op, Operand::Qd(j)));
+        }
+    }
+    let mut entries = Vec::new();
+    for (k, row) in terms.into_iter().enumerate() {
+        for (j, t) in row.into_iter().enumerate() {
+            if !t.is_empty() {
+                entries.push((k, j, s.sum(t)));
+            }
+        }
+    }
+    Output::Matrix { rows: n, cols: n, entries }
+}
+
+/// A program for an expanded reduced function, and whether it reads ν.
+type Build<'a> = Box<dyn Fn(&mut Scheduler<'_>) -> Output + 'a>;
+
+/// Multiplications and additions of a dense `r × inner` by `inner × c` product.
+fn dense_product(r: usize, inner: usize, c: usize) -> OpCount {
+    OpCount { mul: r * inner * c, add: r * inner.saturating_sub(1) * c, div: 0, trig: 0 }
+}
+
+fn sum_ops(parts: &[OpCount]) -> OpCount {
+    let mut total = OpCount::default();
+    for &p in parts {
+        total += p;
+    }
+    total
+}
+
+/// Plans every generated function of a derived model.
+pub fn plan(d: &Derived) -> Plan {
+    let mut plan = Plan::default();
+    let mut consts = ConstTable::default();
+    let sym = &d.sym;
+    let n = d.n;
+    let lag = d.lagrangian.as_ref();
+    let rec = &d.recursive;
+
+    // M(q): eq. 3.48 expanded, or composite rigid bodies.
+    let mut candidates = Vec::new();
+    if let Some(l) = lag {
+        candidates.push(candidate(sym, &consts, Form::Lagrangian, None, |s| {
+            symmetric(s, &l.mass_matrix)
+        }));
+    }
+    candidates.push(candidate(sym, &consts, Form::CompositeRigidBody, None, |s| {
+        symmetric(s, &rec.mass_matrix)
+    }));
+    choose(&mut plan, &mut consts, Trait::Model, "mass_matrix", candidates);
+
+    // C q̇ + G: Christoffel symbols plus ∂P/∂q, or Newton–Euler.
+    let mut candidates = Vec::new();
+    if let Some(l) = lag {
+        candidates.push(candidate(sym, &consts, Form::Lagrangian, None, |s| {
+            christoffel_vector(s, &l.christoffel, &d.gravity)
+        }));
+    }
+    candidates.push(candidate(sym, &consts, Form::NewtonEuler, None, |s| {
+        vector_sum(s, &[&rec.nonlinear_effects])
+    }));
+    choose(&mut plan, &mut consts, Trait::Model, "nonlinear_effects", candidates);
+
+    // C(q, q̇): from the Christoffel symbols (eq. 3.60), or the Christoffel-consistent recursion.
+    let mut candidates = Vec::new();
+    if let Some(l) = lag {
+        candidates.push(candidate(sym, &consts, Form::Lagrangian, None, |s| {
+            christoffel_matrix(s, &l.christoffel)
+        }));
+    }
+    candidates.push(candidate(sym, &consts, Form::CoriolisRecursion, None, |s| {
+        matrix(s, &rec.coriolis_matrix, n)
+    }));
+    choose(&mut plan, &mut consts, Trait::Model, "coriolis_matrix", candidates);
+
+    // C q̇: the Christoffel symbols weighted, or Newton–Euler without gravity.
+    let mut candidates = Vec::new();
+    if let Some(l) = lag {
+        candidates.push(candidate(sym, &consts, Form::Lagrangian, None, |s| {
+            christoffel_vector(s, &l.christoffel, &[])
+        }));
+    }
+    candidates.push(candidate(sym, &consts, Form::NewtonEuler, None, |s| {
+        vector_sum(s, &[&rec.coriolis_vector])
+    }));
+    choose(&mut plan, &mut consts, Trait::Model, "coriolis_vector", candidates);
+
+    // G(q) = ∂P/∂q (eq. 3.58).
+    let c = candidate(sym, &consts, Form::Direct, None, |s| vector_sum(s, &[&d.gravity]));
+    choose(&mut plan, &mut consts, Trait::Model, "gravity", vec![c]);
+
+    // Christoffel symbols: expanded (eq. 3.57), or C(q, e_i) for each i (C is linear in q̇).
+    let composed_cost = {
+        let c = plan.ops("coriolis_matrix");
+        OpCount { mul: c.mul * n, add: c.add * n, div: c.div * n, trig: c.trig * n }
+    };
+    let expanded = lag.map(|l| {
+        candidate(sym, &consts, Form::Lagrangian, None, |s| {
+            let entries = christoffel_symbols(s, &l.christoffel);
+            Output::Christoffel { n, entries }
+        })
+    });
+    match expanded {
+        Some(e) if e.ops.cost() <= composed_cost.cost() => {
+            let (f, table) = e.into_plan(Trait::Model, "christoffel", true);
+            consts = table;
+            plan.push(f);
+        }
+        e => plan.push(FunctionPlan {
+            owner: Trait::Model,
+            name: "christoffel",
+            form: Form::Composed,
+            compared: e.is_some(),
+            body: Body::Composed(Composition::ChristoffelFromCoriolis),
+            ops: composed_cost,
+        }),
+    }
+
+    let c = candidate(sym, &consts, Form::Direct, None, |s| {
+        Output::Scalar(s.value(&d.potential_energy))
+    });
+    choose(&mut plan, &mut consts, Trait::Model, "potential_energy", vec![c]);
+
+    let c = candidate(sym, &consts, Form::Direct, None, |s| {
+        let items = d
+            .frame_arguments
+            .iter()
+            .map(|fa| FrameOutput {
+                value: s.value(&fa.value),
+                gradient: fa
+                    .gradient
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, g)| !g.is_zero())
+                    .map(|(j, g)| (j, s.value(g)))
+                    .collect(),
+                convective: (!fa.convective.is_zero()).then(|| s.value(&fa.convective)),
+            })
+            .collect();
+        Output::FrameArguments(items)
+    });
+    choose(&mut plan, &mut consts, Trait::Model, "frame_arguments", vec![c]);
+
+    plan_constrained(&mut plan, &mut consts, d);
+    let mut pconsts = ConstTable::default();
+    if let Some(r) = &d.regressor {
+        plan_regressor(&mut plan, &mut consts, &mut pconsts, d, r);
+    }
+
+    // Parameter level: the inertias and gravity vector, then the constants, last, because every
+    // state-level program above may have added slots.
+    {
+        let mut s = Scheduler::new(sym, Level::Parameter, &mut pconsts);
+        let links = d
+            .pseudo_inertias
+            .iter()
+            .map(|j| {
+                let v: Vec<Operand> = j.iter().flatten().map(|p| s.value(p)).collect();
+                <[Operand; 16]>::try_from(v).expect("4 × 4 entries")
+            })
+            .collect();
+        let gravity = [
+            s.value(&d.gravity_vector[0]),
+            s.value(&d.gravity_vector[1]),
+            s.value(&d.gravity_vector[2]),
+        ];
+        let instrs = std::mem::take(&mut s.instrs);
+        let ops = count_ops(&instrs);
+        plan.push(FunctionPlan {
+            owner: Trait::Model,
+            name: "pseudo_inertias",
+            form: Form::Direct,
+            compared: false,
+            body: Body::Program {
+                instrs,
+                output: Output::Inertias { links, gravity },
+                independent_from: None,
+            },
+            ops,
+        });
+    }
+    let mut s = Scheduler::new(sym, Level::Parameter, &mut pconsts);
+    let slots: Vec<Operand> = consts.polys().iter().map(|p| s.value(p)).collect();
+    plan.constant_count = slots.len();
+    let instrs = std::mem::take(&mut s.instrs);
+    let ops = count_ops(&instrs);
+    plan.push(FunctionPlan {
+        owner: Trait::Model,
+        name: "constants",
+        form: Form::Direct,
+        compared: false,
+        body: Body::Program { instrs, output: Output::Constants(slots), independent_from: None },
+        ops,
+    });
+    plan
+}
+
+/// `impl Actuated` and `impl Constrained`: B, A, S, Ṡ and the reduced dynamics, each reduced
+/// function the cheaper of its expanded form and the composition of the unreduced ones.
+fn plan_constrained(plan: &mut Plan, consts: &mut ConstTable, d: &Derived) {
+    let sym = &d.sym;
+    let n = d.n;
+    let inputs = d.input_matrix.first().map_or(0, Vec::len);
+    if inputs == 0 && d.constrained.is_none() {
+        return;
+    }
+    let c = candidate(sym, consts, Form::Direct, None, |s| matrix(s, &d.input_matrix, inputs));
+    choose(plan, consts, Trait::Actuated, "input_matrix", vec![c]);
+    let Some(c) = &d.constrained else { return };
+    let k = c.null_space.first().map_or(0, Vec::len);
+    for (name, entries, cols) in [
+        ("constraint_matrix", &c.constraint_matrix, n),
+        ("null_space_basis", &c.null_space, k),
+        ("null_space_basis_rate", &c.null_space_rate, k),
+    ] {
+        let cand = candidate(sym, consts, Form::Direct, None, |s| matrix(s, entries, cols));
+        choose(plan, consts, Trait::Constrained, name, vec![cand]);
+    }
+    let s_ops = plan.ops("null_space_basis");
+    let sd_ops = plan.ops("null_space_basis_rate");
+    let m_ops = plan.ops("mass_matrix");
+    let sv = dense_product(n, k, 1); // S ν
+    let composed = |name: &str| -> OpCount {
+        match name {
+            "reduced_mass_matrix" => {
+                sum_ops(&[s_ops, m_ops, dense_product(n, n, k), dense_product(k, n, k)])
+            }
+            "reduced_coriolis_matrix" => sum_ops(&[
+                s_ops,
+                sd_ops,
+                m_ops,
+                plan.ops("coriolis_matrix"),
+                sv,
+                dense_product(n, n, k),
+                dense_product(n, n, k),
+                OpCount { add: n * k, ..OpCount::default() },
+                dense_product(k, n, k),
+            ]),
+            "reduced_coriolis_vector" | "reduced_nonlinear_effects" => sum_ops(&[
+                s_ops,
+                sd_ops,
+                m_ops,
+                plan.ops(if name == "reduced_coriolis_vector" {
+                    "coriolis_vector"
+                } else {
+                    "nonlinear_effects"
+                }),
+                sv,
+                sv,
+                dense_product(n, n, 1),
+                OpCount { add: n, ..OpCount::default() },
+                dense_product(k, n, 1),
+            ]),
+            "reduced_gravity" => sum_ops(&[s_ops, plan.ops("gravity"), dense_product(k, n, 1)]),
+            _ => sum_ops(&[s_ops, plan.ops("input_matrix"), dense_product(k, n, inputs)]),
+        }
+    };
+    let reduced = c.reduced.as_ref();
+    let list: Vec<(&'static str, Composition, Option<(bool, Build<'_>)>)> = vec![
+        (
+            "reduced_mass_matrix",
+            Composition::ReducedMassMatrix,
+            reduced.map(|r| {
+                (
+                    false,
+                    Box::new(move |s: &mut Scheduler<'_>| matrix(s, &r.mass_matrix, k))
+                        as Build<'_>,
+                )
+            }),
+        ),
+        (
+            "reduced_coriolis_matrix",
+            Composition::ReducedCoriolisMatrix,
+            reduced.map(|r| {
+                (
+                    true,
+                    Box::new(move |s: &mut Scheduler<'_>| matrix(s, &r.coriolis_matrix, k))
+                        as Build<'_>,
+                )
+            }),
+        ),
+        (
+            "reduced_coriolis_vector",
+            Composition::ReducedCoriolisVector,
+            reduced.map(|r| {
+                (
+                    true,
+                    Box::new(move |s: &mut Scheduler<'_>| vector_sum(s, &[&r.coriolis_vector]))
+                        as Build<'_>,
+                )
+            }),
+        ),
+        (
+            "reduced_gravity",
+            Composition::ReducedGravity,
+            reduced.map(|r| {
+                (
+                    false,
+                    Box::new(move |s: &mut Scheduler<'_>| vector_sum(s, &[&r.gravity]))
+                        as Build<'_>,
+                )
+            }),
+        ),
+        (
+            "reduced_nonlinear_effects",
+            Composition::ReducedNonlinearEffects,
+            reduced.map(|r| {
+                (
+                    true,
+                    Box::new(move |s: &mut Scheduler<'_>| {
+                        vector_sum(s, &[&r.coriolis_vector, &r.gravity])
+                    }) as Build<'_>,
+                )
+            }),
+        ),
+    ];
+    let costs: Vec<OpCount> = list.iter().map(|(name, _, _)| composed(name)).collect();
+    let input_cost = composed("reduced_input_matrix");
+    for ((name, composition, expanded), cost) in list.into_iter().zip(costs) {
+        push_reduced(plan, consts, sym, n, name, composition, cost, expanded);
+    }
+    let b = &c.reduced_input_matrix;
+    let expanded: Option<(bool, Build<'_>)> = (inputs > 0)
+        .then(|| (false, Box::new(move |s: &mut Scheduler<'_>| matrix(s, b, inputs)) as Build<'_>));
+    push_reduced(
+        plan,
+        consts,
+        sym,
+        n,
+        "reduced_input_matrix",
+        Composition::ReducedInputMatrix,
+        input_cost,
+        expanded,
+    );
+}
+
+/// The cheaper of an expanded reduced function (if derived) and its composition.
+// Each argument is one independent piece of the choice; a struct would only rename them.
+#[allow(clippy::too_many_arguments)]
+fn push_reduced(
+    plan: &mut Plan,
+    consts: &mut ConstTable,
+    sym: &Sym,
+    n: usize,
+    name: &'static str,
+    composition: Composition,
+    composed_ops: OpCount,
+    expanded: Option<(bool, Build<'_>)>,
+) {
+    let expanded = expanded.map(|(reads_nu, build)| {
+        candidate(sym, consts, Form::Lagrangian, reads_nu.then_some(n), |s| build(s))
+    });
+    match expanded {
+        Some(e) if e.ops.cost() <= composed_ops.cost() => {
+            let (f, table) = e.into_plan(Trait::Constrained, name, true);
+            *consts = table;
+            plan.push(f);
+        }
+        e => plan.push(FunctionPlan {
+            owner: Trait::Constrained,
+            name,
+            form: Form::Composed,
+            compared: e.is_some(),
+            body: Body::Composed(composition),
+            ops: composed_ops,
+        }),
+    }
+}
+
+fn form_operands(s: &mut Scheduler<'_>, f: &LinearForm) -> FormOperands {
+    let rows = f.g.len();
+    let np = f.g.first().map_or(0, Vec::len);
+    let mut ops = FormOperands {
+        m: vec![vec![Vec::new(); np]; rows],
+        c: vec![vec![Vec::new(); np]; rows],
+        g: vec![vec![None; np]; rows],
+    };
+    for k in 0..rows {
+        for p in 0..np {
+            for j in 0..f.m[k].len() {
+                if !f.m[k][j][p].is_zero() {
+                    ops.m[k][p].push((j, s.value(&f.m[k][j][p])));
+                }
+                if !f.c[k][j][p].is_zero() {
+                    ops.c[k][p].push((j, s.value(&f.c[k][j][p])));
+                }
+            }
+            if !f.g[k][p].is_zero() {
+                ops.g[k][p] = Some(s.value(&f.g[k][p]));
+            }
+        }
+    }
+    ops
+}
+
+/// `(P_p, c)` operands of each parameter combination, at the parameter level.
+fn parameter_vector(
+    s: &mut Scheduler<'_>,
+    r: &Regressor,
+    combinations: &[Vec<(usize, Poly)>],
+) -> Vec<Vec<(Operand, Operand)>> {
+    let mut p_ops: Vec<Option<Operand>> = vec![None; r.standard.len()];
+    combinations
+        .iter()
+        .map(|b| {
+            b.iter()
+                .map(|(p, c)| {
+                    let pop = *p_ops[*p].get_or_insert_with(|| s.value(&r.standard[*p]));
+                    (pop, s.value(c))
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// `impl Regressor` (and `ReducedRegressor`): Y's program once, Φ and Y_b from it.
+fn plan_regressor(
+    plan: &mut Plan,
+    consts: &mut ConstTable,
+    pconsts: &mut ConstTable,
+    d: &Derived,
+    r: &Regressor,
+) {
+    let sym = &d.sym;
+    let n = d.n;
+    let y = &r.full;
+    let np = r.standard.len();
+    let all: Vec<usize> = (0..np).collect();
+    let reps: Vec<usize> = y.base.iter().map(|b| b.columns[0].0).collect();
+    match &r.recursive {
+        None => {
+            let c = candidate(sym, consts, Form::Lagrangian, None, |s| Output::LinearForm {
+                form: form_operands(s, y),
+                columns: all.clone(),
+                inputs: FormInputs::Acceleration,
+            });
+            let (mut f, table) = c.into_plan(Trait::Regressor, "regressor", false);
+            *consts = table;
+            let Body::Program { instrs, output: Output::LinearForm { form, .. }, .. } = &f.body
+            else {
+                unreachable!("a linear form was planned")
+            };
+            let program_ops = count_ops(instrs);
+            f.ops = sum_ops(&[program_ops, form.assembly_ops(&all)]);
+            let phi = FunctionPlan {
+                name: "slotine_li_regressor",
+                body: Body::Program {
+                    instrs: instrs.clone(),
+                    output: Output::LinearForm {
+                        form: form.clone(),
+                        columns: all.clone(),
+                        inputs: FormInputs::Reference,
+                    },
+                    independent_from: None,
+                },
+                ..f.clone()
+            };
+            let yb = FunctionPlan {
+                name: "base_regressor",
+                ops: sum_ops(&[program_ops, form.assembly_ops(&reps)]),
+                body: Body::Program {
+                    instrs: instrs.clone(),
+                    output: Output::LinearForm {
+                        form: form.clone(),
+                        columns: reps.clone(),
+                        inputs: FormInputs::Acceleration,
+                    },
+                    independent_from: None,
+                },
+                ..f.clone()
+            };
+            plan.push(f);
+            plan.push(phi);
+            plan.push(yb);
+        }
+        Some(columns) => {
+            // q̈ is read through the independent-velocity slot.
+            let c = candidate(sym, consts, Form::NewtonEuler, Some(n), |s| {
+                let mut entries = Vec::new();
+                for (p, col) in columns.iter().enumerate() {
+                    for (k, e) in col.iter().enumerate() {
+                        if !e.is_zero() {
+                            entries.push((k, p, s.value(e)));
+                        }
+                    }
+                }
+                Output::Matrix { rows: n, cols: np, entries }
+            });
+            let (f, table) = c.into_plan(Trait::Regressor, "regressor", false);
+            *consts = table;
+            let y_ops = f.ops;
+            plan.push(f);
+            plan.push(FunctionPlan {
+                owner: Trait::Regressor,
+                name: "slotine_li_regressor",
+                form: Form::Composed,
+                compared: false,
+                body: Body::Composed(Composition::SlotineLiByPolarisation),
+                ops: sum_ops(&[
+                    y_ops,
+                    y_ops,
+                    y_ops,
+                    OpCount { mul: n * np, add: 2 * n * np, ..OpCount::default() },
+                ]),
+            });
+            plan.push(FunctionPlan {
+                owner: Trait::Regressor,
+                name: "base_regressor",
+                form: Form::Composed,
+                compared: false,
+                body: Body::Composed(Composition::BaseColumns(reps.clone())),
+                ops: y_ops,
+            });
+        }
+    }
+    let singles: Vec<Vec<(usize, Poly)>> = (0..np).map(|p| vec![(p, Poly::one())]).collect();
+    let bases: Vec<Vec<(usize, Poly)>> = y.base.iter().map(|b| b.columns.clone()).collect();
+    for (name, combinations) in [("standard_parameters", singles), ("base_parameters", bases)] {
+        let mut s = Scheduler::new(sym, Level::Parameter, pconsts);
+        let v = parameter_vector(&mut s, r, &combinations);
+        let instrs = std::mem::take(&mut s.instrs);
+        let ops = count_ops(&instrs);
+        plan.push(FunctionPlan {
+            owner: Trait::Regressor,
+            name,
+            form: Form::Direct,
+            compared: false,
+            body: Body::Program {
+                instrs,
+                output: Output::ParameterVector(v),
+                independent_from: None,
+            },
+            ops,
+        });
+    }
+    let Some(yr) = &r.reduced else { return };
+    let c = candidate(sym, consts, Form::Lagrangian, Some(n), |s| Output::LinearForm {
+        form: form_operands(s, yr),
+        columns: all.clone(),
+        inputs: FormInputs::Independent,
+    });
+    let (mut f, table) = c.into_plan(Trait::ReducedRegressor, "reduced_regressor", false);
+    *consts = table;
+    let Body::Program { instrs, output: Output::LinearForm { form, .. }, .. } = &f.body else {
+        unreachable!("a linear form was planned")
+    };
+    let program_ops = count_ops(instrs);
+    let reduced_reps: Vec<usize> = yr.base.iter().map(|b| b.columns[0].0).collect();
+    f.ops = sum_ops(&[program_ops, form.assembly_ops(&all)]);
+    let yrb = FunctionPlan {
+        name: "reduced_base_regressor",
+        ops: sum_ops(&[program_ops, form.assembly_ops(&reduced_reps)]),
+        body: Body::Program {
+            instrs: instrs.clone(),
+            output: Output::LinearForm {
+                form: form.clone(),
+                columns: reduced_reps,
+                inputs: FormInputs::Independent,
+            },
+            independent_from: Some(n),
+        },
+        ..f.clone()
+    };
+    plan.push(f);
+    plan.push(yrb);
+    let reduced_bases: Vec<Vec<(usize, Poly)>> =
+        yr.base.iter().map(|b| b.columns.clone()).collect();
+    let mut s = Scheduler::new(sym, Level::Parameter, pconsts);
+    let v = parameter_vector(&mut s, r, &reduced_bases);
+    let instrs = std::mem::take(&mut s.instrs);
+    let ops = count_ops(&instrs);
+    plan.push(FunctionPlan {
+        owner: Trait::ReducedRegressor,
+        name: "reduced_base_parameters",
+        form: Form::Direct,
+        compared: false,
+        body: Body::Program { instrs, output: Output::ParameterVector(v), independent_from: None },
+        ops,
+    });
+}
