@@ -27,6 +27,8 @@ pub enum Form {
     NewtonEuler,
     /// The symbolic Christoffel-consistent recursion of Echeandia and Wensing (2021).
     CoriolisRecursion,
+    /// A reduced function with S(q) substituted into the expanded closed forms.
+    Expanded,
     /// Other generated functions combined numerically (`SᵀMS`, `C(q, e_i)`, …).
     Composed,
     /// The only derivation there is (no alternative was compared).
@@ -41,7 +43,8 @@ impl Form {
             Form::CompositeRigidBody => "composite-rigid-body recursion",
             Form::NewtonEuler => "Newton-Euler recursion",
             Form::CoriolisRecursion => "Christoffel-consistent recursion",
-            Form::Composed => "composed from the unreduced functions",
+            Form::Expanded => "expanded closed form",
+            Form::Composed => "composed from other generated functions",
             Form::Direct => "closed form",
         }
     }
@@ -221,6 +224,30 @@ impl Plan {
             .filter(|f| !PARAMETER_LEVEL.contains(&f.name))
             .map(|f| (f.name, f.ops))
             .collect()
+    }
+
+    /// One line per function: name, form, program length, counts; what the large models'
+    /// snapshots show instead of their code.
+    pub fn summary(&self) -> String {
+        let mut out = format!("constants: {}\n", self.constant_count);
+        for f in &self.functions {
+            let body = match &f.body {
+                Body::Program { instrs, .. } => format!("{} instructions", instrs.len()),
+                Body::Composed(c) => format!("composed: {c:?}"),
+            };
+            let choice = if f.compared { "chosen by cost" } else { "only form" };
+            out.push_str(&format!(
+                "{} ({:?}): {}, {choice}, {body}; {} mul, {} add, {} div, {} sin_cos\n",
+                f.name,
+                f.owner,
+                f.form.describe(),
+                f.ops.mul,
+                f.ops.add,
+                f.ops.div,
+                f.ops.trig
+            ));
+        }
+        out
     }
 
     fn ops(&self, name: &str) -> OpCount {
@@ -774,7 +801,7 @@ fn push_reduced(
     expanded: Option<(bool, Build<'_>)>,
 ) {
     let expanded = expanded.map(|(reads_nu, build)| {
-        candidate(sym, consts, Form::Lagrangian, reads_nu.then_some(n), |s| build(s))
+        candidate(sym, consts, Form::Expanded, reads_nu.then_some(n), |s| build(s))
     });
     match expanded {
         Some(e) if e.ops.cost() <= composed_ops.cost() => {

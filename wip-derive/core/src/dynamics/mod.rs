@@ -259,6 +259,7 @@ fn derive_in(
             &pseudo_inertias,
             &gravity_vector,
             n,
+            lagrangian.is_some(),
         );
     }
     if sym.overflowed() {

@@ -252,6 +252,7 @@ pub fn recursive_regressor(
     j_fields: &[PseudoInertia],
     gravity_vector: &[Poly; 3],
     n: usize,
+    expand_energy: bool,
 ) -> Option<Regressor> {
     let n_fields = model.parameters.len();
     let units: Vec<Vec<PseudoInertia>> = (0..j_fields.len())
@@ -269,9 +270,15 @@ pub fn recursive_regressor(
     let mut esym = Sym::new();
     esym.inline_limit = usize::MAX;
     esym.term_cap = ENERGY_TERM_CAP;
-    let (base, unidentifiable) = match energy_base(&mut esym, sym, model, j_fields.len(), n) {
+    let energy = if expand_energy {
+        energy_base(&mut esym, sym, model, j_fields.len(), n)
+    } else {
+        None
+    };
+    let (base, unidentifiable) = match energy {
         Some(found) => found,
-        // Too large to expand (long trees about arbitrary axes): the recursive columns
+        // Too large to expand (long trees about arbitrary axes, and every model past the
+        // Lagrangian forms' size, whose energies would be larger still): the recursive columns
         // themselves, eliminated as they are; what their shared intermediates hide, the
         // numerical check reports.
         None => group(sym, &columns),
@@ -304,6 +311,10 @@ fn energy_base(
     n: usize,
 ) -> Option<(Vec<BaseParameter>, Vec<usize>)> {
     let ekin = Kinematics::build(esym, model)?;
+    // Long chains about arbitrary axes expand past the cap already in their transforms.
+    if esym.exceeded() {
+        return None;
+    }
     let mut eg: [Poly; 3] = Default::default();
     for (g, e) in eg.iter_mut().zip(&model.gravity) {
         *g = esym.from_expr(e)?;
@@ -403,7 +414,7 @@ fn sample_recursive(
         let qd: Vec<f64> = (0..2 * n).map(|_| -2.0 + 4.0 * next()).collect();
         let env = Env { params: &params, q: &q, qd: &qd };
         for k in 0..n {
-            rows.push(cols.iter().map(|&p| sym.eval(&columns[p][k], &env)).collect());
+            rows.push(sym.eval_many(cols.iter().map(|&p| &columns[p][k]), &env));
         }
     }
     rows

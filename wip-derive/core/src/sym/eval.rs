@@ -21,6 +21,12 @@ impl Sym {
         self.eval_poly(p, env, &mut cache)
     }
 
+    /// Every polynomial of `ps` at one point, each shared intermediate evaluated once.
+    pub fn eval_many<'p>(&self, ps: impl IntoIterator<Item = &'p Poly>, env: &Env<'_>) -> Vec<f64> {
+        let mut cache = vec![None; self.atoms().len()];
+        ps.into_iter().map(|p| self.eval_poly(p, env, &mut cache)).collect()
+    }
+
     fn eval_poly(&self, p: &Poly, env: &Env<'_>, cache: &mut Vec<Option<f64>>) -> f64 {
         p.terms().iter().map(|(m, c)| c.to_f64() * self.eval_mono(m, env, cache)).sum()
     }
