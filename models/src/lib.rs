@@ -22,6 +22,7 @@ pub mod telescoping_wip;
 pub mod three_link_arm;
 pub mod two_link_arm;
 pub mod verify;
+pub mod wip_arm;
 
 pub use asymmetric_wip::AsymmetricWip;
 pub use cart_pole::CartPole;
@@ -37,3 +38,4 @@ pub use spatial_chain::SpatialChain6;
 pub use telescoping_wip::TelescopingWip;
 pub use three_link_arm::ThreeLinkArm;
 pub use two_link_arm::TwoLinkArm;
+pub use wip_arm::WipArm;

@@ -538,9 +538,12 @@ pub fn plan(d: &Derived) -> Plan {
     }));
     choose(&mut plan, &mut consts, Trait::Model, "coriolis_vector", candidates);
 
-    // G(q) = ∂P/∂q (eq. 3.58).
-    let c = candidate(sym, &consts, Form::Direct, None, |s| vector_sum(s, &[&d.gravity]));
-    choose(&mut plan, &mut consts, Trait::Model, "gravity", vec![c]);
+    // G(q): ∂P/∂q (eq. 3.58), or Newton–Euler at rest.
+    let candidates = vec![
+        candidate(sym, &consts, Form::Lagrangian, None, |s| vector_sum(s, &[&d.gravity])),
+        candidate(sym, &consts, Form::NewtonEuler, None, |s| vector_sum(s, &[&rec.gravity])),
+    ];
+    choose(&mut plan, &mut consts, Trait::Model, "gravity", candidates);
 
     // Christoffel symbols: expanded (eq. 3.57), or C(q, e_i) for each i (C is linear in q̇).
     let composed_cost = {

@@ -48,11 +48,15 @@ fn recursive_forms_equal_the_lagrangian_ones_for_every_model() {
     let inputs = models();
     assert!(inputs.len() >= 12, "found only {} models", inputs.len());
     let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    let mut compared = 0;
     for input in &inputs {
         let model = from_derive_input(input).unwrap_or_else(|_| panic!("{} checks", input.ident));
         let d = derive(&model).unwrap_or_else(|_| panic!("{} derives", input.ident));
         let n = d.n;
-        let lag = d.lagrangian.as_ref().expect("every shipped model is small enough for eq. 3.48");
+        // Models past `LAGRANGIAN_MAX_JOINTS` have no closed form to compare with; the tests
+        // crate checks them against the numerical reference and finite differences of M.
+        let Some(lag) = d.lagrangian.as_ref() else { continue };
+        compared += 1;
         for _ in 0..3 {
             // Positive values keep masses and radii away from zero (divisions by r).
             let params: Vec<f64> =
@@ -83,6 +87,8 @@ fn recursive_forms_equal_the_lagrangian_ones_for_every_model() {
                 let rec = d.sym.eval(&d.recursive.nonlinear_effects[k], &env);
                 scale = scale.max(lag.abs());
                 worst = worst.max((lag - rec).abs());
+                let g = d.sym.eval(&d.gravity[k], &env);
+                worst = worst.max((g - d.sym.eval(&d.recursive.gravity[k], &env)).abs());
             }
             assert!(
                 worst <= 1e-11 * scale,
@@ -112,6 +118,7 @@ fn recursive_forms_equal_the_lagrangian_ones_for_every_model() {
             );
         }
     }
+    assert!(compared >= 14, "only {compared} models have the Lagrangian forms to compare with");
 }
 
 #[test]
@@ -123,6 +130,7 @@ fn newton_euler_regressor_times_standard_parameters_is_the_inverse_dynamics() {
         let d = derive(&model).unwrap_or_else(|_| panic!("{} derives", input.ident));
         let Some(r) = &d.regressor else { continue };
         let Some(columns) = &r.recursive else { continue };
+        let Some(lag) = d.lagrangian.as_ref() else { continue };
         checked += 1;
         let n = d.n;
         for _ in 0..3 {
@@ -138,7 +146,6 @@ fn newton_euler_regressor_times_standard_parameters_is_the_inverse_dynamics() {
             for k in 0..n {
                 let y: f64 =
                     columns.iter().zip(&standard).map(|(c, p)| d.sym.eval(&c[k], &env) * p).sum();
-                let lag = d.lagrangian.as_ref().expect("small enough for eq. 3.48");
                 let mut tau =
                     d.sym.eval(&lag.coriolis_vector[k], &env) + d.sym.eval(&d.gravity[k], &env);
                 for j in 0..n {

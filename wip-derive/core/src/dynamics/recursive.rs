@@ -31,6 +31,8 @@ pub struct Recursive {
     pub nonlinear_effects: Vec<Poly>,
     /// `C(q, q̇) q̇` by Newton–Euler with `q̈ = 0` and no gravity.
     pub coriolis_vector: Vec<Poly>,
+    /// `G(q)` by Newton–Euler with `q̇ = q̈ = 0`.
+    pub gravity: Vec<Poly>,
     /// The Christoffel-consistent `C(q, q̇)` (row k, column j) by the recursion of
     /// [`super::coriolis`].
     pub coriolis_matrix: Vec<Vec<Poly>>,
@@ -302,8 +304,9 @@ pub fn recursive(
     let inertias: Vec<SpatialInertia> =
         nodes.iter().map(|nd| SpatialInertia::from_pseudo(sym, &nd.inertia)).collect();
 
-    let nonlinear_effects = newton_euler(sym, &nodes, &inertias, gravity_vector, n);
-    let coriolis_vector = newton_euler(sym, &nodes, &inertias, &Default::default(), n);
+    let nonlinear_effects = newton_euler(sym, &nodes, &inertias, gravity_vector, n, true);
+    let coriolis_vector = newton_euler(sym, &nodes, &inertias, &Default::default(), n, true);
+    let gravity = newton_euler(sym, &nodes, &inertias, gravity_vector, n, false);
     let coriolis_matrix = super::coriolis::coriolis_matrix(sym, &nodes, n);
 
     // Composite rigid bodies: H over the joints, then M = Aᵀ H A with A_kj = ∂a_k/∂q_j.
@@ -353,18 +356,20 @@ pub fn recursive(
             mass_matrix[b][a] = s;
         }
     }
-    Recursive { mass_matrix, nonlinear_effects, coriolis_vector, coriolis_matrix }
+    Recursive { mass_matrix, nonlinear_effects, coriolis_vector, gravity, coriolis_matrix }
 }
 
-/// Newton–Euler with `q̈ = 0`: `C(q, q̇) q̇ + G(q)` with the base accelerating at `−g`.
+/// Newton–Euler with `q̈ = 0`: `C(q, q̇) q̇ + G(q)` with the base accelerating at `−g`, or `G(q)`
+/// alone when not `moving` (q̇ = 0).
 fn newton_euler(
     sym: &mut Sym,
     nodes: &[Node],
     inertias: &[SpatialInertia],
     gravity_vector: &[Poly; 3],
     n: usize,
+    moving: bool,
 ) -> Vec<Poly> {
-    let (twists, accelerations) = forward(sym, nodes, gravity_vector, None);
+    let (twists, accelerations) = forward(sym, nodes, gravity_vector, None, moving);
     let mut wrenches: Vec<Spatial> = Vec::with_capacity(nodes.len());
     for k in 0..nodes.len() {
         let f = body_wrench(sym, &inertias[k], &twists[k], &accelerations[k]);
@@ -413,6 +418,7 @@ pub(super) fn forward(
     nodes: &[Node],
     gravity_vector: &[Poly; 3],
     qdd: Option<&[Poly]>,
+    moving: bool,
 ) -> (Vec<Spatial>, Vec<Spatial>) {
     let base_acceleration: Spatial = [
         Poly::zero(),
@@ -430,14 +436,16 @@ pub(super) fn forward(
             None => (Spatial::default(), base_acceleration.clone()),
         };
         let mut rate = Poly::zero();
-        let mut second = node.convective.clone();
+        let mut second = if moving { node.convective.clone() } else { Poly::zero() };
         for (j, g) in node.gradient.iter().enumerate() {
             if g.is_zero() {
                 continue;
             }
-            let qd = sym.vel(j);
-            let t = sym.mul(g, &qd);
-            rate = sym.add(&rate, &t);
+            if moving {
+                let qd = sym.vel(j);
+                let t = sym.mul(g, &qd);
+                rate = sym.add(&rate, &t);
+            }
             if let Some(qdd) = qdd {
                 let t = sym.mul(g, &qdd[j]);
                 second = sym.add(&second, &t);
@@ -510,7 +518,7 @@ pub fn regressor_columns(
     let zero: Vec<PseudoInertia> = vec![Default::default(); model.links.len()];
     let (nodes, anchors) = nodes(sym, model, kin, frame_arguments, &zero);
     let qdd: Vec<Poly> = (0..n).map(|j| sym.vel(n + j)).collect();
-    let (twists, accelerations) = forward(sym, &nodes, gravity_vector, Some(&qdd));
+    let (twists, accelerations) = forward(sym, &nodes, gravity_vector, Some(&qdd), true);
     let mut columns = Vec::new();
     for (l, units) in unit_inertias.iter().enumerate() {
         for unit in units {

@@ -69,8 +69,8 @@ pub fn equations(model: &Model, d: &Derived, plan: &Plan) -> (String, String) {
     text.push_str(&format!("constants: {}\n", plan.constant_count));
     for (f, c) in plan.operation_counts() {
         let form = match plan.get(f) {
-            Some(p) if p.compared => format!(" ({})", p.form.describe()),
-            _ => String::new(),
+            Some(p) => format!(" ({})", p.form.describe()),
+            None => String::new(),
         };
         text.push_str(&format!(
             "{f}{form}: {} mul, {} add, {} div, {} sin_cos\n",
