@@ -51,8 +51,12 @@ fn assert_rejected(args: &[&str], needles: &[&str]) {
 
 /// Parses a CSV written by `wip simulate`: header and rows of numbers.
 fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
+    parse_csv(&std::fs::read_to_string(path).unwrap())
+}
+
+/// Parses CSV text: the `#` comment lines skipped, the header, then rows of numbers.
+fn parse_csv(text: &str) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
     let header = lines.next().unwrap().split(',').map(str::to_string).collect();
     let rows = lines
         .map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect::<Vec<f64>>())
@@ -505,7 +509,11 @@ fn a_fall_stops_the_run_and_keeps_what_was_computed() {
     assert_fails(
         &o,
         1,
-        &["error: planar-wip fell over at t = 0.46", "`alpha` passed 90°", "complete"],
+        &[
+            "error: planar-wip fell over at t = 0.46",
+            "`alpha` reached 90.0° from upright, the edge of its envelope (-90°, 90°)",
+            "complete",
+        ],
     );
     let (header, rows) = read_csv(&dir.join("run.csv"));
     assert_eq!(header.len(), 7);
@@ -530,4 +538,368 @@ fn a_fall_stops_the_run_and_keeps_what_was_computed() {
     assert!(wip(&["simulate", "-m", "pendulum", "--q0", "3.0", "--controller", "lqr"])
         .status
         .success());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Output files: nothing is destroyed that the user did not name as an output.
+
+/// `-` streams the CSV to standard output (the summary goes to standard error); a device is
+/// written in place and stays a device; a named pipe's reader gets the CSV and the pipe stays a
+/// pipe; a symbolic link is followed and stays a link; a replaced file keeps its permissions.
+#[test]
+fn outputs_that_are_not_regular_files_are_written_in_place() {
+    use std::os::unix::fs::{FileTypeExt, PermissionsExt};
+    let dir = scratch("in-place");
+    let run = |csv: &str| {
+        wip_in(&dir, &["simulate", "-m", "planar-wip", "--duration", "0.5", "--csv", csv])
+    };
+
+    let o = run("-");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (header, rows) = parse_csv(&stdout(&o));
+    assert_eq!(header, ["t", "x", "alpha", "x_dot", "alpha_dot", "tau", "energy"]);
+    assert_eq!(rows.len(), 51);
+    assert!(stderr(&o).contains("ended: completed"), "the summary: {}", stderr(&o));
+    assert!(stderr(&o).contains("wrote standard output (51 rows)"), "{}", stderr(&o));
+
+    let o = run("/dev/null");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let null = std::fs::symlink_metadata("/dev/null").unwrap();
+    assert!(null.file_type().is_char_device(), "/dev/null is still a device");
+
+    let fifo = dir.join("fifo");
+    assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || std::fs::read_to_string(fifo).unwrap())
+    };
+    let o = run("fifo");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (header, rows) = parse_csv(&reader.join().unwrap());
+    assert_eq!((header.len(), rows.len()), (7, 51), "the reader got the whole CSV");
+    assert!(std::fs::symlink_metadata(&fifo).unwrap().file_type().is_fifo());
+
+    std::fs::write(dir.join("real.csv"), "old\n").unwrap();
+    std::fs::set_permissions(dir.join("real.csv"), std::fs::Permissions::from_mode(0o640))
+        .unwrap();
+    std::os::unix::fs::symlink("real.csv", dir.join("link.csv")).unwrap();
+    let o = run("link.csv");
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(std::fs::symlink_metadata(dir.join("link.csv")).unwrap().file_type().is_symlink());
+    assert_eq!(read_csv(&dir.join("real.csv")).1.len(), 51, "written through the link");
+    let mode = std::fs::metadata(dir.join("real.csv")).unwrap().permissions().mode();
+    assert_eq!(mode & 0o777, 0o640, "the replaced file keeps its permissions");
+    assert!(leftovers(&dir, &["fifo", "real.csv", "link.csv"]).is_empty());
+
+    std::os::unix::fs::symlink("nowhere.csv", dir.join("dangling.csv")).unwrap();
+    assert_fails(&run("dangling.csv"), 2, &["symbolic link to a file that does not exist"]);
+    assert!(!dir.join("nowhere.csv").exists());
+
+    std::fs::write(dir.join("kept.csv"), "keep me\n").unwrap();
+    std::fs::set_permissions(dir.join("kept.csv"), std::fs::Permissions::from_mode(0o444))
+        .unwrap();
+    assert_fails(&run("kept.csv"), 2, &["--csv kept.csv: is read-only"]);
+    assert_eq!(std::fs::read_to_string(dir.join("kept.csv")).unwrap(), "keep me\n");
+    assert_fails(&run("."), 2, &["--csv .: is a directory"]);
+}
+
+/// Two outputs that are one file, or an output that is the input, are refused before the run:
+/// nothing is written.
+#[test]
+fn an_output_that_is_another_output_or_an_input_is_refused() {
+    let dir = scratch("same-file");
+    let simulate = |extra: &[&str]| {
+        let mut args = vec!["simulate", "-m", "planar-wip", "--duration", "0.2"];
+        args.extend_from_slice(extra);
+        wip_in(&dir, &args)
+    };
+    assert_fails(
+        &simulate(&["--csv", "r.svg", "--plot", "r.svg"]),
+        2,
+        &["--csv r.svg and --plot r.svg are the same file"],
+    );
+    assert_fails(&simulate(&["--csv", "./r.svg", "--plot", "r.svg"]), 2, &["the same file"]);
+    assert!(leftovers(&dir, &[]).is_empty(), "nothing written: {:?}", leftovers(&dir, &[]));
+    std::fs::write(dir.join("r.svg"), "old").unwrap();
+    std::os::unix::fs::symlink("r.svg", dir.join("s.svg")).unwrap();
+    assert_fails(&simulate(&["--csv", "s.svg", "--plot", "r.svg"]), 2, &["the same file"]);
+    assert_fails(&simulate(&["--csv", "-", "--plot", "-"]), 2, &["the same file"]);
+    assert_eq!(std::fs::read_to_string(dir.join("r.svg")).unwrap(), "old");
+
+    std::fs::write(dir.join("p.toml"), "m = 5\n").unwrap();
+    let o = simulate(&["--params", "p.toml", "--csv", "p.toml"]);
+    assert_fails(&o, 2, &["--csv p.toml would overwrite the input --params p.toml"]);
+    assert_eq!(std::fs::read_to_string(dir.join("p.toml")).unwrap(), "m = 5\n");
+    assert!(leftovers(&dir, &["r.svg", "s.svg", "p.toml"]).is_empty());
+
+    // A character device loses nothing by being written twice.
+    let o = simulate(&["--csv", "/dev/null", "--plot", "/dev/null"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+/// Runs `wip args…` with standard output on `/dev/full`.
+fn wip_to_full(args: &[&str]) -> Output {
+    let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+    Command::new(WIP)
+        .args(args)
+        .current_dir(std::env::temp_dir())
+        .stdout(full)
+        .output()
+        .expect("the binary runs")
+}
+
+/// Every write error is exit status 1 with the path (or "standard output") and the OS error.
+#[test]
+fn write_errors_are_failures_that_name_the_file() {
+    assert_fails(
+        &wip(&["simulate", "-m", "planar-wip", "--duration", "0.2", "--csv", "/dev/full"]),
+        1,
+        &["cannot write `/dev/full`: No space left on device"],
+    );
+    for args in [
+        &["equations", "--latex"][..],
+        &["list"],
+        &["--help"],
+        &["simulate", "-m", "planar-wip", "--duration", "0.2"],
+        &["simulate", "-m", "planar-wip", "--duration", "0.2", "--csv", "-"],
+    ] {
+        assert_fails(
+            &wip_to_full(args),
+            1,
+            &["cannot write standard output", "No space left on device"],
+        );
+    }
+}
+
+/// Waits until `dir` holds a file whose name ends in `.tmp`, at most 60 s.
+fn wait_for_temporary_file(dir: &Path) {
+    for _ in 0..600 {
+        if leftovers(dir, &[]).iter().any(|n| n.ends_with(".tmp")) {
+            return;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    panic!("no temporary file appeared in {}", dir.display());
+}
+
+/// Ctrl-C (SIGINT) or SIGTERM during a run removes the outputs' temporary files, leaves the
+/// earlier file as it was, and ends the process by that signal.
+#[test]
+fn an_interrupted_run_leaves_no_temporary_file() {
+    use std::os::unix::process::ExitStatusExt;
+    for (signal, number) in [("INT", 2), ("TERM", 15)] {
+        let dir = scratch(&format!("signal-{signal}"));
+        std::fs::write(dir.join("out.csv"), "old\n").unwrap();
+        let mut child = Command::new(WIP)
+            .args(["simulate", "-m", "full-wip", "--duration", "1000"])
+            .args(["--csv", "out.csv", "--plot", "out.svg"])
+            .current_dir(&dir)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        wait_for_temporary_file(&dir);
+        let pid = child.id().to_string();
+        assert!(Command::new("kill").args([&format!("-{signal}"), &pid]).status().unwrap().success());
+        let status = child.wait().unwrap();
+        assert_eq!(status.signal(), Some(number), "{status:?}");
+        assert!(leftovers(&dir, &["out.csv"]).is_empty(), "{:?}", leftovers(&dir, &["out.csv"]));
+        assert_eq!(std::fs::read_to_string(dir.join("out.csv")).unwrap(), "old\n");
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Verdicts that are true.
+
+/// A body on wheels that starts outside its envelope has fallen before the run: refused, with
+/// the tilt taken modulo 2π; on a slope the envelope is nearer uphill.
+#[test]
+fn a_start_on_the_ground_is_refused() {
+    let two_turns_and_two = format!("0,{}", 2.0 + 4.0 * std::f64::consts::PI);
+    for q0 in ["0,2", two_turns_and_two.as_str()] {
+        assert_rejected(
+            &["simulate", "-m", "planar-wip", "--q0", q0],
+            &["--q0: `alpha` starts 114.6° from upright, outside the envelope (-90°, 90°)"],
+        );
+    }
+    assert_rejected(
+        &["simulate", "-m", "full-wip", "--q0", "0,0,0,-1.7,0,0"],
+        &["`alpha` starts -97.4° from upright"],
+    );
+    // The default slope is 10°: uphill the ground is 80° from the vertical.
+    assert_rejected(
+        &["simulate", "-m", "incline-wip", "--q0", "0,1.45"],
+        &["`alpha` starts 83.1° from upright, outside the envelope (-100°, 80°)"],
+    );
+    let o = wip(&["simulate", "-m", "incline-wip", "--q0", "0,-1.6", "--controller", "none"]);
+    assert_fails(&o, 1, &["incline-wip fell over", "the edge of its envelope (-100°, 80°)"]);
+}
+
+/// A fixed step that blows the closed loop up is a numerical divergence, not a fall.
+#[test]
+fn a_numerical_blow_up_is_reported_as_divergence() {
+    let o = wip(&[
+        "simulate",
+        "-m",
+        "planar-wip",
+        "--integrator",
+        "rk4",
+        "--step",
+        "0.5",
+        "--record-every",
+        "0.5",
+    ]);
+    assert_fails(&o, 1, &["planar-wip diverged numerically at t = ", "lower --step"]);
+    assert!(!stderr(&o).contains("fell"), "{}", stderr(&o));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Bounded resources: sizes from the input are checked before anything is allocated.
+
+#[test]
+fn sizes_beyond_the_limits_are_refused_before_the_run() {
+    assert_rejected(
+        &["simulate", "-m", "full-wip", "--duration", "999", "--record-every", "1e-5"],
+        &["--record-every 0.00001 over --duration 999 would record", "more than the limit of 1e6"],
+    );
+    assert_rejected(
+        &["simulate", "-m", "planar-wip", "--integrator", "rk4", "--step", "1e-7", "--duration", "10"],
+        &["--step 0.0000001: --duration 10 would take more than 1e7 steps", "raise --step"],
+    );
+    assert_rejected(&["verify", "--samples", "1000000"], &["--samples 1000000: give 1 to 100000"]);
+    assert_rejected(
+        &["simulate", "-m", "planar-wip", "--params", "/dev/zero"],
+        &["cannot read parameter file `/dev/zero`: longer than 1048576 bytes"],
+    );
+    let dir = scratch("big-params");
+    std::fs::write(dir.join("big.toml"), "# padding\n".repeat(200_000)).unwrap();
+    let o = wip_in(&dir, &["simulate", "-m", "planar-wip", "--params", "big.toml"]);
+    assert_fails(&o, 2, &["`big.toml`: longer than 1048576 bytes"]);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Say what is done.
+
+/// The summary and the CSV's comment lines give the integrator, the step actually taken and the
+/// record interval; a step longer than the record interval, and options without effect, are
+/// warnings.
+#[test]
+fn the_step_and_record_interval_used_are_reported() {
+    let dir = scratch("step");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["simulate", "-m", "planar-wip", "--duration", "1", "--csv", "s.csv"];
+        args.extend_from_slice(extra);
+        wip_in(&dir, &args)
+    };
+    let o = run(&["--integrator", "rk4", "--step", "0.05"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains(
+            "warning: --step 0.05 is longer than --record-every 0.01: every step ends on a \
+             recorded sample, so the steps taken are 0.01 s"
+        ),
+        "{}",
+        stderr(&o)
+    );
+    let out = stdout(&o);
+    assert!(out.contains("RK4, step 0.01 s"), "{out}");
+    assert!(out.contains("101 samples (every 0.01 s), 100 steps"), "{out}");
+    let text = std::fs::read_to_string(dir.join("s.csv")).unwrap();
+    let comments: Vec<&str> = text.lines().take_while(|l| l.starts_with('#')).collect();
+    for needle in [
+        "# wip simulate --model planar-wip",
+        "# integrator: RK4, step 0.01 s",
+        "# record interval: 0.01 s",
+        "# duration: 1 s",
+        "# ended: completed",
+    ] {
+        assert!(comments.contains(&needle), "`{needle}` in {comments:?}");
+    }
+    assert_eq!(text.lines().nth(comments.len()).unwrap(), "t,x,alpha,x_dot,alpha_dot,tau,energy");
+
+    let o = run(&["--integrator", "rk4", "--step", "0.05", "--record-every", "0.05"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+    assert!(stdout(&o).contains("RK4, step 0.05 s"), "{}", stdout(&o));
+    assert!(stdout(&o).contains("21 samples (every 0.05 s), 20 steps"), "{}", stdout(&o));
+
+    let o = run(&["--controller", "none", "--torque-limit", "3"]);
+    assert!(stderr(&o).contains("warning: --torque-limit has no effect without a controller"));
+    let o = run(&["--push", "2,0.1,5"]);
+    assert!(stderr(&o).contains("warning: --push starts after the run ends"), "{}", stderr(&o));
+    let o = run(&["--param", "m=6"]);
+    let text = std::fs::read_to_string(dir.join("s.csv")).unwrap();
+    assert!(o.status.success() && text.contains("# parameters: --param m=6\n"), "{text}");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Physical parameter ranges, checked before any controller is designed.
+
+#[test]
+fn parameters_outside_their_physical_range_are_rejected() {
+    for (model, assignment, needle) in [
+        ("planar-wip", "g=-9.81", "gravity `g` must be positive for a balancing model, got -9.81"),
+        ("planar-wip", "g=0", "gravity `g` must be positive for a balancing model, got 0"),
+        ("full-wip", "g=0", "gravity `g` must be positive"),
+        ("pendulum", "g=-1", "gravity `g` must be positive"),
+        ("two-link-arm", "g=-9.81", "gravity `g` must not be negative, got -9.81"),
+        ("planar-wip", "l=0", "`l`, the distance from the pivot to the centre of mass, must be positive, got 0"),
+        ("cart-pole", "l=-0.5", "must be positive, got -0.5"),
+        ("incline-wip", "beta=2", "slope `beta` must be between -90° and 90° (±1.5708 rad), got 2 rad (114.6°)"),
+        ("incline-wip", "beta=-1.5708", "slope `beta` must be between -90° and 90°"),
+    ] {
+        let o = wip(&["simulate", "-m", model, "--param", assignment]);
+        assert_fails(&o, 2, &[&format!("non-physical parameters for {model}: "), needle]);
+        assert!(!stderr(&o).contains("LQR"), "refused before the design: {}", stderr(&o));
+    }
+    // An arm in free fall, or on a space station, is physical.
+    assert!(wip(&["simulate", "-m", "two-link-arm", "--param", "g=0", "--duration", "0.1"])
+        .status
+        .success());
+}
+
+// ---------------------------------------------------------------------------------------------
+// `wip params`.
+
+/// The table names every parameter with its default, unit and meaning; the TOML reads back
+/// through `--params` to the very same run as the defaults.
+#[test]
+fn params_lists_every_parameter_and_its_toml_reads_back() {
+    let o = wip(&["params", "-m", "planar-wip"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.starts_with("planar-wip (PlanarWip): 10 parameters"), "{out}");
+    let line = |name: &str| {
+        out.lines()
+            .find(|l| l.split_whitespace().next() == Some(name))
+            .unwrap_or_else(|| panic!("`{name}` in\n{out}"))
+            .split_whitespace()
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    assert_eq!(line("r"), "r 0.08 m Wheel radius r");
+    assert_eq!(line("g"), "g 9.81 m/s² Gravitational acceleration g");
+    assert_eq!(line("i_w"), "i_w 0.00096 kg·m² Spin inertia of one wheel about its axle I_w");
+
+    let dir = scratch("params-toml");
+    let o = wip(&["params", "-m", "planar-wip", "--toml"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let toml = stdout(&o);
+    assert!(toml.contains("# Wheel radius r (m)\nr = 0.08\n"), "{toml}");
+    std::fs::write(dir.join("p.toml"), toml.replace("m = 5.0", "m = 6.0")).unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["simulate", "-m", "planar-wip", "--duration", "0.3", "--csv", "-"];
+        args.extend_from_slice(extra);
+        let o = wip_in(&dir, &args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        parse_csv(&stdout(&o)).1
+    };
+    assert_eq!(run(&["--params", "p.toml"]), run(&["--param", "m=6"]), "the file reads back");
+    assert_ne!(run(&["--params", "p.toml"]), run(&[]), "and its edit takes effect");
+    for e in ["pendulum", "full-wip", "puma560", "spatial-chain6", "mobile-manipulator"] {
+        let o = wip(&["params", "-m", e, "--toml"]);
+        std::fs::write(dir.join("all.toml"), stdout(&o)).unwrap();
+        let o = wip_in(&dir, &["simulate", "-m", e, "--duration", "0.05", "--params", "all.toml"]);
+        assert!(o.status.success(), "{e}: {}", stderr(&o));
+    }
 }

@@ -5,6 +5,7 @@
 //! files, non-physical parameters, states of the wrong length, non-finite numbers).
 
 pub mod agreement;
+pub mod catalogue;
 pub mod demo;
 pub mod error;
 pub mod identify;
@@ -25,10 +26,10 @@ use wip_runtime::simulate::Termination;
 
 use self::agreement::AGREEMENT_TOLERANCE;
 use self::error::CliError;
-use self::output::{check_writable, write_atomically};
+use self::output::{remove_temporary_files_on_signal, Output};
 use self::params::{parse_assignment, parse_list, parse_number, read_parameter_file, Assignment};
 use self::registry::{find, Entry, Report, Request, MODELS};
-use self::scenario::{ControllerKind, IntegratorKind, Push, Settings};
+use self::scenario::{ControllerKind, IntegratorKind, Push, Settings, MAX_SAMPLES, MAX_STEPS};
 
 /// Closed-form multibody dynamics of wheeled inverted pendulums and their relatives: simulate,
 /// print the derived equations, verify them, identify their parameters.
@@ -59,6 +60,9 @@ pub enum Command {
     Simulate(Box<SimulateArgs>),
     /// Print a model's derived equations (M, C q̇, G, P; constraint classification if any).
     Equations(EquationsArgs),
+    /// Every parameter of a model with its default, unit and meaning; `--toml` writes them as a
+    /// file that `simulate --params` reads back.
+    Params(ParamsArgs),
     /// The chapter verification report, then every model's generated dynamics against the
     /// numerical reference (CRBA for M, RNEA for C q̇ + G).
     Verify(VerifyArgs),
@@ -131,6 +135,17 @@ pub struct EquationsArgs {
     /// LaTeX instead of plain text.
     #[arg(long)]
     pub latex: bool,
+}
+
+/// `wip params`.
+#[derive(Debug, Args)]
+pub struct ParamsArgs {
+    /// The model (`wip list`).
+    #[arg(long, short, value_name = "NAME", value_parser = find)]
+    pub model: &'static Entry,
+    /// A TOML file of `name = default`, each under its meaning and unit, instead of the table.
+    #[arg(long)]
+    pub toml: bool,
 }
 
 /// `wip verify`.
@@ -284,24 +299,40 @@ pub fn main_with(args: impl IntoIterator<Item = impl Into<OsString> + Clone>) ->
     let cli = match command.try_get_matches_from(args).and_then(|m| Cli::from_arg_matches(&m)) {
         Ok(cli) => cli,
         Err(e) => {
-            let _ = e.print();
+            // `--help` and `--version` are printed to standard output, usage errors to standard
+            // error; either can fail (`wip --help > /dev/full`).
+            if let Err(io) = e.print() {
+                let to = if e.use_stderr() { "standard error" } else { "standard output" };
+                note(&format!("error: cannot write {to}: {io}\n"));
+                return ExitCode::from(error::EXIT_FAILED);
+            }
             return ExitCode::from(e.exit_code().clamp(0, 255) as u8);
         }
     };
     match run(cli) {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e}");
+            note(&format!("error: {e}\n"));
             e.exit_code()
         }
     }
 }
 
-/// Writes `text` to stdout. A reader that has gone away (`wip list | head -1`) is not an error
-/// worth a panic, which `print!` would raise on a closed pipe.
-fn emit(text: &str) {
-    let mut stdout = std::io::stdout().lock();
-    let _ = stdout.write_all(text.as_bytes()).and_then(|()| stdout.flush());
+/// Writes `text` to standard output.
+///
+/// # Errors
+/// [`CliError::Failed`] with the OS error when it cannot be written: a full disk, or a reader
+/// that has gone away (`wip list | head -1`), since output that was not delivered is not a
+/// success.
+fn emit(text: &str) -> Result<(), CliError> {
+    output::write_stdout(text.as_bytes())
+}
+
+/// Writes `text` to standard error. Unlike `eprint!`, a standard error that cannot be written
+/// (`2> /dev/full`) is no panic: there is nowhere left to report it, and the exit status still
+/// tells.
+fn note(text: &str) {
+    let _ = std::io::stderr().lock().write_all(text.as_bytes());
 }
 
 /// Runs the command on the process's arguments.
@@ -317,11 +348,11 @@ pub fn main() -> ExitCode {
 pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
     match cli.command.unwrap_or(Command::Demo) {
         Command::Demo => {
-            emit(&demo::demo()?);
+            emit(&demo::demo()?)?;
             Ok(ExitCode::SUCCESS)
         }
         Command::List => {
-            emit(&list());
+            emit(&list())?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Simulate(args) => simulate(&args),
@@ -335,12 +366,19 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
                 entry.name,
                 entry.type_name,
                 (entry.equations)(args.latex)
-            ));
+            ))?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Params(args) => {
+            let e = args.model;
+            let parameters = (e.parameter_docs)();
+            let render = if args.toml { catalogue::toml } else { catalogue::table };
+            emit(&render(e.name, e.type_name, &parameters))?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Verify(args) => verify(args.samples),
         Command::Identify(args) => {
-            emit(&identify::run(&args)?);
+            emit(&identify::run(&args)?)?;
             Ok(ExitCode::SUCCESS)
         }
     }
@@ -357,10 +395,15 @@ pub fn list() -> String {
     out
 }
 
+/// Most random states per model `wip verify` compares (about a minute on one core).
+const MAX_VERIFY_SAMPLES: usize = 100_000;
+
 /// `wip verify`: prints both reports; exit status 1 if anything disagrees.
 fn verify(samples: usize) -> Result<ExitCode, CliError> {
-    if samples == 0 {
-        return Err(CliError::input("--samples must be at least 1"));
+    if samples == 0 || samples > MAX_VERIFY_SAMPLES {
+        return Err(CliError::input(format!(
+            "--samples {samples}: give 1 to {MAX_VERIFY_SAMPLES} random states per model"
+        )));
     }
     let lines = crate::verify::chapter_report(200);
     let mut out = crate::verify::render(&lines);
@@ -411,26 +454,45 @@ fn verify(samples: usize) -> Result<ExitCode, CliError> {
             "FAILED: see the lines above"
         }
     );
-    emit(&out);
+    emit(&out)?;
     Ok(if all && unexplained == 0 { ExitCode::SUCCESS } else { ExitCode::from(error::EXIT_FAILED) })
 }
 
 /// `wip simulate`.
 fn simulate(args: &SimulateArgs) -> Result<ExitCode, CliError> {
-    if let Some(path) = &args.csv {
-        check_writable("--csv", path)?;
-    }
     if let Some(path) = &args.plot {
-        if path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref()
-            != Some("svg")
+        if path.as_os_str() != "-"
+            && path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref()
+                != Some("svg")
         {
             return Err(CliError::input(format!(
-                "--plot {}: only SVG is supported, name the file `*.svg`",
+                "--plot {}: only SVG is supported, name the file `*.svg` (or `-`)",
                 path.display()
             )));
         }
-        check_writable("--plot", path)?;
     }
+    check_sizes(args)?;
+    remove_temporary_files_on_signal()?;
+    let csv = args.csv.as_deref().map(|p| Output::prepare("--csv", p)).transpose()?;
+    let plot = args.plot.as_deref().map(|p| Output::prepare("--plot", p)).transpose()?;
+    if let (Some(csv), Some(plot)) = (&csv, &plot) {
+        csv.check_distinct(plot)?;
+    }
+    if let Some(input) = &args.params {
+        for output in csv.iter().chain(&plot) {
+            output.check_not_input("--params", input)?;
+        }
+    }
+    // With an output on standard output, everything else goes to standard error.
+    let to_stdout = csv.iter().chain(&plot).any(Output::is_stdout);
+    let say = |text: &str| {
+        if to_stdout {
+            note(text);
+            Ok(())
+        } else {
+            emit(text)
+        }
+    };
     let mut assignments: Vec<Assignment> = match &args.params {
         Some(path) => read_parameter_file(path)?,
         None => Vec::new(),
@@ -458,33 +520,45 @@ fn simulate(args: &SimulateArgs) -> Result<ExitCode, CliError> {
         },
     };
     let report = (args.model.simulate)(&request)?;
-    emit(&summary(args.model, &report));
+    for warning in &report.warnings {
+        note(&format!("warning: {warning}\n"));
+    }
+    say(&summary(args.model, &report))?;
     let mut written = Vec::new();
     let partial = report.termination != Termination::Completed;
     let rows = report.trajectory.rows.len();
     let until = report.trajectory.rows.last().map_or(0.0, |r| r[0]);
-    if let Some(path) = &args.csv {
-        write_atomically(path, report.trajectory.to_csv().as_bytes())?;
-        written.push(format!("{} ({rows} rows)", path.display()));
+    let shown = |output: &Output| {
+        if output.is_stdout() {
+            "standard output".to_string()
+        } else {
+            output.path().display().to_string()
+        }
+    };
+    if let Some(output) = csv {
+        let name = shown(&output);
+        output.write(report.trajectory.to_csv(&csv_comments(args, &report)).as_bytes())?;
+        written.push(format!("{name} ({rows} rows)"));
     }
-    if let Some(path) = &args.plot {
+    if let Some(output) = plot {
         let svg = report
             .trajectory
             .to_svg()
             .map_err(|e| CliError::failed(format!("cannot draw the plot: {e}")))?;
-        write_atomically(path, svg.as_bytes())?;
-        written.push(path.display().to_string());
+        let name = shown(&output);
+        output.write(svg.as_bytes())?;
+        written.push(name);
     }
     if let Some(ended) = ending(args.model, &report) {
-        eprintln!("error: {ended}; the run stopped there");
+        note(&format!("error: {ended}; the run stopped there\n"));
         if !written.is_empty() {
-            eprintln!(
-                "wrote the {rows} samples computed up to t = {until:.4} s, complete: {}",
+            note(&format!(
+                "wrote the {rows} samples computed up to t = {until:.4} s, complete: {}\n",
                 written.join(", ")
-            );
+            ));
         }
     } else if !written.is_empty() {
-        emit(&format!("wrote {}\n", written.join(", ")));
+        say(&format!("wrote {}\n", written.join(", ")))?;
     }
     Ok(if partial { ExitCode::from(error::EXIT_FAILED) } else { ExitCode::SUCCESS })
 }
@@ -494,16 +568,67 @@ fn ending(entry: &Entry, report: &Report) -> Option<String> {
     let name = entry.name;
     Some(match report.termination {
         Termination::Completed => return None,
+        Termination::Stopped { t, .. } if report.diverged => format!(
+            "{name} diverged numerically at t = {t:.4} s (the state left its envelope at a speed \
+             no fall reaches: the step is too long for this system; lower --step, or use \
+             --integrator dopri)"
+        ),
         Termination::Stopped { t, reason } => {
-            let tilt = report.tilt.as_deref().unwrap_or("the tilt");
-            format!("{name} {reason} at t = {t:.4} s (`{tilt}` passed 90° from upright)")
+            let fall = report.fall.as_deref().unwrap_or("the tilt left its envelope");
+            format!("{name} {reason} at t = {t:.4} s ({fall})")
         }
-        Termination::Diverged { t } => {
-            format!("{name} diverged at t = {t:.4} s (a state component exceeded 1e8)")
+        Termination::Diverged { t } => format!(
+            "{name} diverged numerically at t = {t:.4} s (a state component exceeded 1e8: lower \
+             --step, or use --integrator dopri)"
+        ),
+        Termination::StepLimit { t } => format!(
+            "{name} reached the step limit ({MAX_STEPS:e} integrator steps) at t = {t:.4} s: the \
+             system is stiff for these tolerances; loosen --rtol and --atol, or shorten \
+             --duration"
+        ),
+        Termination::Failed { t, error } => {
+            format!("{name}: the integrator failed at t = {t:.4} s: {error}")
         }
-        Termination::StepLimit { t } => format!("{name} reached the step limit at t = {t:.4} s"),
-        Termination::Failed { t, error } => format!("{name} failed at t = {t:.4} s: {error}"),
     })
+}
+
+/// The CSV's comment lines: what was run and how, so that the file says where it came from.
+fn csv_comments(args: &SimulateArgs, report: &Report) -> Vec<String> {
+    let mut lines = vec![format!("wip simulate --model {}", args.model.name)];
+    let set: Vec<String> = args.params.iter().map(|p| format!("--params {}", p.display())).collect();
+    let assigned: Vec<String> = args.param.iter().map(|(n, v)| format!("{n}={v}")).collect();
+    if !set.is_empty() || !assigned.is_empty() {
+        let mut all = set;
+        all.extend(assigned.into_iter().map(|a| format!("--param {a}")));
+        lines.push(format!("parameters: {}", all.join(" ")));
+    }
+    lines.push(format!("controller: {}", report.controller));
+    lines.push(format!("integrator: {}", report.integrator));
+    lines.push(format!("record interval: {} s", report.record_every));
+    lines.push(format!("duration: {} s", args.duration));
+    lines.push(format!(
+        "ended: {}",
+        ending(args.model, report).unwrap_or_else(|| "completed".into())
+    ));
+    lines
+}
+
+/// Refuses, before anything is allocated or run, settings whose sizes exceed the limits: the
+/// number of recorded samples ([`MAX_SAMPLES`]); the fixed step count is checked with the
+/// integrator's other options.
+fn check_sizes(args: &SimulateArgs) -> Result<(), CliError> {
+    let samples = (args.duration / args.record_every).ceil() + 1.0;
+    if samples > MAX_SAMPLES {
+        return Err(CliError::input(format!(
+            "--record-every {} over --duration {} would record {samples:.0} samples, more than \
+             the limit of {MAX_SAMPLES:e}; raise --record-every to at least {} s or shorten \
+             --duration",
+            args.record_every,
+            args.duration,
+            args.duration / (MAX_SAMPLES - 1.0)
+        )));
+    }
+    Ok(())
 }
 
 /// The summary `wip simulate` prints.
@@ -564,8 +689,9 @@ fn summary(entry: &Entry, report: &Report) -> String {
     }
     let _ = writeln!(
         out,
-        "  {} samples, {} steps ({} rejected), {} evaluations",
+        "  {} samples (every {} s), {} steps ({} rejected), {} evaluations",
         t.rows.len(),
+        report.record_every,
         report.stats.steps,
         report.stats.rejected,
         report.stats.evaluations

@@ -93,6 +93,23 @@ pub struct Assignment {
     pub origin: String,
 }
 
+/// The largest parameter file read, bytes: a model has tens of parameters, a file of a megabyte
+/// is not one of them (and `/dev/zero` never ends).
+pub const MAX_PARAMETER_FILE: u64 = 1 << 20;
+
+/// Reads at most [`MAX_PARAMETER_FILE`] bytes of `path` as UTF-8; a longer file is an error.
+fn read_bounded(path: &Path) -> std::io::Result<String> {
+    use std::io::Read as _;
+    let mut text = String::new();
+    std::fs::File::open(path)?.take(MAX_PARAMETER_FILE + 1).read_to_string(&mut text)?;
+    if text.len() as u64 > MAX_PARAMETER_FILE {
+        return Err(std::io::Error::other(format!(
+            "longer than {MAX_PARAMETER_FILE} bytes; a parameter file holds `name = number` lines"
+        )));
+    }
+    Ok(text)
+}
+
 /// Reads a parameter file: a TOML table or a JSON object of `name = number` (by extension,
 /// `.toml` or `.json`).
 ///
@@ -102,7 +119,7 @@ pub struct Assignment {
 pub fn read_parameter_file(path: &Path) -> Result<Vec<Assignment>, CliError> {
     let shown = path.display();
     let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-    let text = std::fs::read_to_string(path)
+    let text = read_bounded(path)
         .map_err(|e| CliError::input(format!("cannot read parameter file `{shown}`: {e}")))?;
     let origin = shown.to_string();
     let entries: Vec<(String, Result<f64, &'static str>)> = match extension.as_deref() {
@@ -220,13 +237,7 @@ pub fn check_parameters<M, const N: usize>(
 where
     M: Model<N> + Parameters + Default,
 {
-    let set = if assignments.is_empty() {
-        String::from(" (default parameters)")
-    } else {
-        let list: Vec<String> =
-            assignments.iter().map(|a| format!("{} = {}", a.name, a.value)).collect();
-        format!(" (parameters set: {})", list.join(", "))
-    };
+    let set = set_text(assignments);
     let non_physical = |what: String| {
         Err(CliError::input(format!("non-physical parameters for {model_name}: {what}{set}")))
     };
@@ -264,6 +275,70 @@ where
         }
     }
     Ok(())
+}
+
+/// Checks the ranges of the parameters (name and value) that share one meaning across the
+/// models, wherever a model has them, with each rule's reason:
+///
+/// - `g` (m/s², gravity along −z of the model's world frame) is not negative: a negative `g` turns
+///   the world upside down, which the model's frame fixes. For a balancing model (`balancing`) it
+///   is positive: without gravity upright is no unstable equilibrium, there is nothing to
+///   balance, and the LQR design has no solution;
+/// - `l` (m, pivot or axle to the body's centre of mass) is positive: at or below the axle the
+///   body is not an inverted pendulum (`l = 0` leaves the tilt without a gravity torque);
+/// - `beta` (rad, a slope) is strictly between −90° and 90°: steeper is no slope to drive on.
+///
+/// # Errors
+/// [`CliError::Input`] naming the rule, the value and the parameters set.
+pub fn check_ranges(
+    parameters: &[(&str, f64)],
+    model_name: &str,
+    balancing: bool,
+    assignments: &[Assignment],
+) -> Result<(), CliError> {
+    let value = |name: &str| parameters.iter().find(|(p, _)| *p == name).map(|&(_, x)| x);
+    let mut problem = None;
+    if let Some(g) = value("g") {
+        if balancing && !(g > 0.0) {
+            problem = Some(format!(
+                "gravity `g` must be positive for a balancing model, got {g} m/s² (without \
+                 gravity there is nothing to balance)"
+            ));
+        } else if !(g >= 0.0) {
+            problem = Some(format!(
+                "gravity `g` must not be negative, got {g} m/s² (it acts along −z of the model's \
+                 frame)"
+            ));
+        }
+    }
+    if let Some(l) = value("l").filter(|l| !(*l > 0.0)) {
+        problem.get_or_insert(format!(
+            "`l`, the distance from the pivot to the centre of mass, must be positive, got {l} m"
+        ));
+    }
+    if let Some(beta) = value("beta").filter(|b| !(b.abs() < std::f64::consts::FRAC_PI_2)) {
+        problem.get_or_insert(format!(
+            "slope `beta` must be between -90° and 90° (±1.5708 rad), got {beta} rad ({:.1}°)",
+            beta.to_degrees()
+        ));
+    }
+    match problem {
+        None => Ok(()),
+        Some(what) => {
+            Err(CliError::input(format!("non-physical parameters for {model_name}: {what}{}", set_text(assignments))))
+        }
+    }
+}
+
+/// ` (parameters set: m = 2)` or ` (default parameters)`, for messages.
+fn set_text(assignments: &[Assignment]) -> String {
+    if assignments.is_empty() {
+        String::from(" (default parameters)")
+    } else {
+        let list: Vec<String> =
+            assignments.iter().map(|a| format!("{} = {}", a.name, a.value)).collect();
+        format!(" (parameters set: {})", list.join(", "))
+    }
 }
 
 #[cfg(test)]

@@ -5,7 +5,7 @@
 //! `#[rolling]` or `#[constraint]` rows (its own `#[input]`s), or `unconstrained!` with a set-up
 //! function of its own (an input matrix, a set point, gains) like `planar_wip`.
 
-use std::f64::consts::PI;
+use std::f64::consts::{FRAC_PI_2, PI};
 
 use wip_runtime::nalgebra::{Matrix1, Matrix1x2, Matrix2x1, SMatrix, SVector, Vector2};
 use wip_runtime::simulate::{Forces, IntegratorStats, Plant, Termination, UnconstrainedPlant};
@@ -14,8 +14,8 @@ use wip_runtime::{Constrained, ConstrainedPlant, Model, Parameters};
 use super::agreement::{agreement, constrained_agreement, Agreement};
 use super::error::CliError;
 use super::output::Trajectory;
-use super::params::{apply, check_parameters, suggestion, Assignment};
-use super::scenario::{full_lqr, subset_lqr, ControllerKind, Scenario, Settings};
+use super::params::{apply, check_parameters, check_ranges, suggestion, Assignment};
+use super::scenario::{full_lqr, subset_lqr, ControllerKind, Envelope, Scenario, Settings};
 use crate::{
     AsymmetricWip, CartPole, DoublePendulumWip, FullWip, InclineWip, MobileManipulator,
     MobilePlatform, Pendulum, PlanarWip, Puma560, SpatialChain6, TelescopingWip, ThreeLinkArm,
@@ -51,6 +51,15 @@ pub struct Report {
     pub integrator: String,
     /// The coordinate whose fall stops the run, if any.
     pub tilt: Option<String>,
+    /// Where the run stopped relative to the envelope, for a stop: "`alpha` reached 90.0° from
+    /// upright, the edge of its envelope (−90°, 90°)".
+    pub fall: Option<String>,
+    /// Whether the stop was a numerical divergence rather than a fall.
+    pub diverged: bool,
+    /// Options that had no effect, or less than asked, one sentence each.
+    pub warnings: Vec<String>,
+    /// The record interval used, s.
+    pub record_every: f64,
 }
 
 /// One model of the registry.
@@ -68,6 +77,8 @@ pub struct Entry {
     pub description: &'static str,
     /// Its parameters (the struct's fields).
     pub parameters: &'static [&'static str],
+    /// Its parameters with default, unit and meaning (`wip params`).
+    pub parameter_docs: fn() -> Vec<super::catalogue::ParameterDoc>,
     /// Runs `wip simulate` on it.
     pub simulate: fn(&Request) -> Result<Report, CliError>,
     /// Its derived equations as text (`false`) or LaTeX (`true`), with the constraint
@@ -87,6 +98,7 @@ macro_rules! unconstrained {
             velocities: $n,
             description: $description,
             parameters: <$ty as Parameters>::PARAMETERS,
+            parameter_docs: || super::catalogue::parameters::<$ty>(stringify!($ty)),
             simulate: |request| run_entry($name, request, $setup),
             equations: equations::<$ty, $n>,
             agreement: agreement::<$ty, $n>,
@@ -111,6 +123,7 @@ macro_rules! constrained {
             velocities: $nv,
             description: $description,
             parameters: <$ty as Parameters>::PARAMETERS,
+            parameter_docs: || super::catalogue::parameters::<$ty>(stringify!($ty)),
             simulate: |request| run_entry($name, request, $setup),
             equations: constrained_equations::<$ty, $n, $nv, $nc, $nu>,
             agreement: constrained_agreement::<$ty, $n, $nv, $nc, $nu>,
@@ -226,7 +239,12 @@ where
     let mut model = M::default();
     apply(&mut model, name, &request.assignments)?;
     check_parameters::<M, NQ>(&model, name, &["r", "d"], &request.assignments)?;
+    let values: Vec<(&str, f64)> =
+        M::PARAMETERS.iter().enumerate().map(|(i, p)| (*p, model.parameter(i))).collect();
+    // The set-up designs nothing (the controllers are designed when the run starts), so the
+    // ranges, which depend on whether the model balances, are checked before any design.
     let scenario = setup(model);
+    check_ranges(&values, name, scenario.tilt.is_some(), &request.assignments)?;
     let q0 = match &request.q0 {
         Some(values) => state("--q0", "coordinates", name, &scenario.coordinates, values)?,
         None => scenario.q0,
@@ -239,7 +257,20 @@ where
         None => scenario.v0,
     };
     let outcome = scenario.simulate(q0, v0, &request.settings)?;
+    let fall = match (outcome.run.termination, scenario.tilt, outcome.run.samples.last()) {
+        (Termination::Stopped { .. }, Some(i), Some(last)) => Some(format!(
+            "`{}` reached {:.1}° from upright, the edge of its envelope {}",
+            scenario.coordinates[i],
+            (last.q[i] - scenario.set_point[i]).to_degrees(),
+            scenario.envelope.text()
+        )),
+        _ => None,
+    };
     Ok(Report {
+        fall,
+        diverged: outcome.diverged,
+        warnings: outcome.warnings,
+        record_every: request.settings.record_every,
         trajectory: scenario.trajectory(name, &outcome.run, request.settings.push),
         termination: outcome.run.termination,
         stats: outcome.run.stats,
@@ -280,6 +311,7 @@ pub(crate) fn planar_wip(
     s.kd = Matrix1x2::new(0.0, -1.5);
     s.limit = 2.0;
     s.tilt = Some(1);
+    s.envelope = Envelope { ground: true, ..Envelope::UPRIGHT };
     s.default_controller = ControllerKind::Lqr;
     s
 }
@@ -381,6 +413,7 @@ pub(crate) fn full_wip(
     s.kd[(1, 2)] = -0.75;
     s.limit = 1.0;
     s.tilt = Some(3);
+    s.envelope = Envelope { ground: true, ..Envelope::UPRIGHT };
     s.default_controller = ControllerKind::Lqr;
     s.push = |value| Forces {
         generalized: SVector::zeros(),
@@ -395,7 +428,7 @@ pub(crate) fn full_wip(
 fn incline_wip(
     model: InclineWip,
 ) -> Scenario<UnconstrainedPlant<InclineWip, Matrix2x1<f64>, 2, 1>, 2, 2, 1, 4> {
-    let b = Matrix2x1::new(1.0 / model.r, -1.0);
+    let (b, beta) = (Matrix2x1::new(1.0 / model.r, -1.0), model.beta);
     let mut s = Scenario::unconstrained(model, b, ["tau"]);
     s.q0 = Vector2::new(0.0, 10f64.to_radians());
     s.lqr = full_lqr([1.0, 100.0, 1.0, 1.0], 1.0);
@@ -405,6 +438,8 @@ fn incline_wip(
     s.kd = Matrix1x2::new(0.0, -1.5);
     s.limit = 5.0;
     s.tilt = Some(1);
+    // Uphill the slope meets the body at 90° − β from the vertical, downhill at 90° + β.
+    s.envelope = Envelope { lower: -FRAC_PI_2 - beta, upper: FRAC_PI_2 - beta, ground: true };
     s.default_controller = ControllerKind::Lqr;
     s
 }
@@ -425,6 +460,7 @@ fn double_pendulum_wip(
     s.lqr_description = "on the full state, Q = diag(1, 100, 100, 1, 1, 1), R = I".into();
     s.limit = 5.0;
     s.tilt = Some(1);
+    s.envelope = Envelope { ground: true, ..Envelope::UPRIGHT };
     s.default_controller = ControllerKind::Lqr;
     s
 }
@@ -448,6 +484,7 @@ fn telescoping_wip(
     s.limit = 50.0;
     s.unit = "N·m or N";
     s.tilt = Some(1);
+    s.envelope = Envelope { ground: true, ..Envelope::UPRIGHT };
     s.default_controller = ControllerKind::Lqr;
     s
 }
@@ -468,6 +505,7 @@ fn asymmetric_wip(
     s.kd[(1, 2)] = -0.75;
     s.limit = 1.0;
     s.tilt = Some(3);
+    s.envelope = Envelope { ground: true, ..Envelope::UPRIGHT };
     s.default_controller = ControllerKind::Lqr;
     s
 }
@@ -486,6 +524,7 @@ fn mobile_manipulator(
         .into();
     s.limit = 5.0;
     s.tilt = Some(3);
+    s.envelope = Envelope { ground: true, ..Envelope::UPRIGHT };
     s.default_controller = ControllerKind::Lqr;
     s
 }

@@ -1,13 +1,14 @@
 //! One model set up for simulation (its plant, default state, set point, controllers, push and
 //! constraint residual) and the generic run that every model of the registry goes through.
 
-use std::f64::consts::FRAC_PI_2;
+use std::cell::Cell;
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 use wip_runtime::control::{lqr, lqr_subset, Controller, Lqr, Pd, Saturated, Setpoint, ZeroInput};
 use wip_runtime::linearize::{linearize, Linearization};
 use wip_runtime::nalgebra::{DMatrix, SMatrix, SVector};
 use wip_runtime::simulate::{
-    stack_state, Dopri5, Forces, ImplicitMidpoint, Plant, Pulse, Rk4, Run, Simulation,
+    stack_state, Dopri5, Forces, ImplicitMidpoint, Plant, Pulse, Rk4, Run, Simulation, Termination,
     UnconstrainedPlant,
 };
 use wip_runtime::{Constrained, ConstrainedPlant, ElementaryKind, Error, FrameArgument, Model};
@@ -60,6 +61,60 @@ pub struct Push {
     /// Magnitude.
     pub value: f64,
 }
+
+/// Where a balancing model's tilt may go: the tilt's distance from its set point, taken modulo
+/// 2π into (−π, π], must stay strictly between `lower` and `upper` (rad). Beyond them a body on
+/// wheels lies on the ground (±90° from upright on flat ground; on a slope the ground is nearer
+/// on the uphill side) and a pendulum hangs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Envelope {
+    /// Least tilt from the set point, rad (negative).
+    pub(crate) lower: f64,
+    /// Greatest tilt from the set point, rad (positive).
+    pub(crate) upper: f64,
+    /// Whether a start outside the envelope is refused: a body on wheels that starts on the
+    /// ground has fallen before the run, while a pendulum (or cart-pole) released hanging has
+    /// nothing to fall from, and its run is not checked.
+    pub(crate) ground: bool,
+}
+
+impl Envelope {
+    /// ±90° from upright, a start outside it not checked.
+    pub(crate) const UPRIGHT: Self = Self { lower: -FRAC_PI_2, upper: FRAC_PI_2, ground: false };
+
+    /// Whether the tilt distance `d` (rad, modulo 2π) is inside.
+    fn contains(&self, d: f64) -> bool {
+        let d = wrap(d);
+        self.lower < d && d < self.upper
+    }
+
+    /// `(−90°, 90°)`.
+    pub(crate) fn text(&self) -> String {
+        format!("({:.0}°, {:.0}°)", self.lower.to_degrees(), self.upper.to_degrees())
+    }
+}
+
+/// `x` modulo 2π, in (−π, π].
+fn wrap(x: f64) -> f64 {
+    let y = (x + PI).rem_euclid(TAU) - PI;
+    if y == -PI {
+        PI
+    } else {
+        y
+    }
+}
+
+/// A velocity (rad/s or m/s) that no fall reaches: a balancing model stopped at a state faster
+/// than this, or whose tilt jumped more than half a turn in one step, diverged numerically.
+const UNPHYSICAL_SPEED: f64 = 1e3;
+
+/// Most samples a run may record (`--duration` / `--record-every`): a sample of the largest
+/// model is about 200 bytes in memory and 300 in the CSV, so 10⁶ samples stay below 1 GB.
+pub const MAX_SAMPLES: f64 = 1e6;
+
+/// Most steps a fixed-step run may take (`--duration` / `--step`), the simulation's own step
+/// limit: beyond it the run would end at the step limit anyway.
+pub const MAX_STEPS: f64 = 1e7;
 
 /// Default relative and absolute tolerance of `dopri`.
 pub const DEFAULT_TOLERANCE: f64 = 1e-9;
@@ -151,8 +206,10 @@ pub(crate) struct Scenario<P, const NQ: usize, const NV: usize, const NU: usize,
     /// Default symmetric limit of each controlled input, and its unit.
     pub(crate) limit: f64,
     pub(crate) unit: &'static str,
-    /// The coordinate whose distance from the set point beyond 90° means "fallen".
+    /// The coordinate whose distance from the set point beyond the envelope means "fallen".
     pub(crate) tilt: Option<usize>,
+    /// Where the tilt may go.
+    pub(crate) envelope: Envelope,
     /// The forces of a push of magnitude `value`.
     pub(crate) push: fn(f64) -> Forces<NV, NU>,
     pub(crate) residual: Option<StateFn<NQ, NV, f64>>,
@@ -244,6 +301,7 @@ where
             limit: 100.0,
             unit: "N·m",
             tilt: None,
+            envelope: Envelope::UPRIGHT,
             push: push_first,
             residual: None,
             midpoint: Some(|simulation, step| simulation.run(&mut ImplicitMidpoint::new(step))),
@@ -294,6 +352,7 @@ where
             limit: 100.0,
             unit: "N·m",
             tilt: None,
+            envelope: Envelope::UPRIGHT,
             push: push_first,
             residual: Some(Box::new(move |q, v| {
                 (constraints.constraint_matrix(q) * (constraints.null_space_basis(q) * v)).norm()
@@ -455,20 +514,53 @@ where
         settings: &Settings,
     ) -> Result<Outcome<NQ, NV, NU>, CliError> {
         let limit = settings.torque_limit.unwrap_or(self.limit);
-        let (controller, description) =
-            self.controller(settings.controller.unwrap_or(self.default_controller), limit)?;
-        let integrator = integrator_text(settings, self.midpoint.is_some())?;
+        let kind = settings.controller.unwrap_or(self.default_controller);
+        let mut warnings = Vec::new();
+        if kind == ControllerKind::None && settings.torque_limit.is_some() {
+            warnings.push("--torque-limit has no effect without a controller".to_string());
+        }
+        if settings.push.is_some_and(|p| p.start >= settings.duration) {
+            warnings.push("--push starts after the run ends and has no effect".to_string());
+        }
+        if settings.record_every >= settings.duration {
+            warnings.push(format!(
+                "--record-every {} is not shorter than --duration {}: only the start and the end \
+                 are recorded",
+                settings.record_every, settings.duration
+            ));
+        }
+        // A start outside the envelope: a body on wheels is refused, it lies on the ground
+        // already; a pendulum released hanging is run without the check.
+        let checked = match self.tilt {
+            Some(i) if self.envelope.contains(q0[i] - self.set_point[i]) => Some(i),
+            Some(i) if self.envelope.ground => {
+                return Err(CliError::input(format!(
+                    "--q0: `{}` starts {:.1}° from upright, outside the envelope {} beyond which \
+                     the body lies on the ground; start inside it",
+                    self.coordinates[i],
+                    wrap(q0[i] - self.set_point[i]).to_degrees(),
+                    self.envelope.text()
+                )))
+            }
+            _ => None,
+        };
+        let (controller, description) = self.controller(kind, limit)?;
+        let (integrator, step_warning) = integrator_text(settings, self.midpoint.is_some())?;
+        warnings.extend(step_warning);
         let pushes: Vec<Pulse<NV, NU>> = settings
             .push
             .iter()
             .map(|p| Pulse { start: p.start, duration: p.duration, forces: (self.push)(p.value) })
             .collect();
-        // Falling is only a stop condition for a run that starts within 90° of the set point:
-        // a pendulum released from hanging has not fallen.
-        let tilt = self.tilt.filter(|&i| (q0[i] - self.set_point[i]).abs() <= FRAC_PI_2);
-        let set_point = self.set_point;
-        let fallen = move |_t: f64, q: &SVector<f64, NQ>, _v: &SVector<f64, NV>| {
-            tilt.is_some_and(|i| (q[i] - set_point[i]).abs() > FRAC_PI_2)
+        let (set_point, envelope) = (self.set_point, self.envelope);
+        let unphysical = Cell::new(false);
+        let fallen = |_t: f64, q: &SVector<f64, NQ>, v: &SVector<f64, NV>| {
+            let Some(i) = checked else { return false };
+            let out = !envelope.contains(q[i] - set_point[i]);
+            if out && ((q[i] - set_point[i]).abs() > PI || v.amax() > UNPHYSICAL_SPEED) {
+                unphysical.set(true);
+            }
+            out
         };
         let progress =
             if settings.progress { Progress::new(settings.duration) } else { Progress::hidden() };
@@ -501,7 +593,8 @@ where
         progress.finish();
         let run =
             result.map_err(|e| CliError::input(format!("cannot start the simulation: {e}")))?;
-        Ok(Outcome { run, controller: description, integrator })
+        let diverged = unphysical.get() && matches!(run.termination, Termination::Stopped { .. });
+        Ok(Outcome { run, controller: description, integrator, diverged, warnings })
     }
 
     /// The recorded run with this scenario's names; the inputs are what the plant receives, the
@@ -551,6 +644,11 @@ pub(crate) struct Outcome<const NQ: usize, const NV: usize, const NU: usize> {
     pub(crate) run: Run<NQ, NV, NU, 1>,
     pub(crate) controller: String,
     pub(crate) integrator: String,
+    /// The stop was no fall: the state left the envelope at a speed, or by a jump, that only a
+    /// numerical divergence produces.
+    pub(crate) diverged: bool,
+    /// Options that had no effect, or less than asked.
+    pub(crate) warnings: Vec<String>,
 }
 
 /// The least-squares solution of `a x = b` (minimum norm where `a` is rank-deficient).
@@ -559,9 +657,14 @@ fn least_squares(a: DMatrix<f64>, b: DMatrix<f64>) -> Result<DMatrix<f64>, Error
     a.svd(true, true).solve(&b, tolerance).map_err(|_| Error::SingularMassMatrix)
 }
 
-/// Validates the integrator's options and describes it.
-fn integrator_text(settings: &Settings, canonical: bool) -> Result<String, CliError> {
-    let fixed = |name: &str| -> Result<String, CliError> {
+/// Validates the integrator's options and describes what will be used, with a warning when a
+/// fixed step is longer than the record interval: every step ends on a recorded sample (and at a
+/// push's start and end), so the steps taken are the record interval.
+fn integrator_text(
+    settings: &Settings,
+    canonical: bool,
+) -> Result<(String, Option<String>), CliError> {
+    let fixed = |name: &str| -> Result<(String, Option<String>), CliError> {
         if settings.rtol.is_some() || settings.atol.is_some() {
             return Err(CliError::input(format!(
                 "--rtol and --atol set the tolerances of dopri; {name} takes a fixed --step"
@@ -573,7 +676,22 @@ fn integrator_text(settings: &Settings, canonical: bool) -> Result<String, CliEr
                 "--step {step}: the step must be positive and at most the duration"
             )));
         }
-        Ok(format!("{name}, step {step} s"))
+        if settings.duration / step > MAX_STEPS {
+            return Err(CliError::input(format!(
+                "--step {step}: --duration {} would take more than {MAX_STEPS:e} steps; raise \
+                 --step or shorten --duration",
+                settings.duration
+            )));
+        }
+        let taken = step.min(settings.record_every);
+        let warning = (taken < step).then(|| {
+            format!(
+                "--step {step} is longer than --record-every {}: every step ends on a recorded \
+                 sample, so the steps taken are {taken} s (raise --record-every for longer steps)",
+                settings.record_every
+            )
+        });
+        Ok((format!("{name}, step {taken} s"), warning))
     };
     match settings.integrator {
         IntegratorKind::Dopri => {
@@ -592,7 +710,7 @@ fn integrator_text(settings: &Settings, canonical: bool) -> Result<String, CliEr
                     "--rtol {rtol} --atol {atol}: tolerances must be non-negative and not both zero"
                 )));
             }
-            Ok(format!("Dopri5, rtol {rtol:e}, atol {atol:e}"))
+            Ok((format!("Dopri5 (adaptive step), rtol {rtol:e}, atol {atol:e}"), None))
         }
         IntegratorKind::Rk4 => fixed("RK4"),
         IntegratorKind::Midpoint if canonical => fixed("implicit midpoint"),
