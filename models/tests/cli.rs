@@ -580,8 +580,7 @@ fn outputs_that_are_not_regular_files_are_written_in_place() {
     assert!(std::fs::symlink_metadata(&fifo).unwrap().file_type().is_fifo());
 
     std::fs::write(dir.join("real.csv"), "old\n").unwrap();
-    std::fs::set_permissions(dir.join("real.csv"), std::fs::Permissions::from_mode(0o640))
-        .unwrap();
+    std::fs::set_permissions(dir.join("real.csv"), std::fs::Permissions::from_mode(0o640)).unwrap();
     std::os::unix::fs::symlink("real.csv", dir.join("link.csv")).unwrap();
     let o = run("link.csv");
     assert!(o.status.success(), "{}", stderr(&o));
@@ -596,8 +595,7 @@ fn outputs_that_are_not_regular_files_are_written_in_place() {
     assert!(!dir.join("nowhere.csv").exists());
 
     std::fs::write(dir.join("kept.csv"), "keep me\n").unwrap();
-    std::fs::set_permissions(dir.join("kept.csv"), std::fs::Permissions::from_mode(0o444))
-        .unwrap();
+    std::fs::set_permissions(dir.join("kept.csv"), std::fs::Permissions::from_mode(0o444)).unwrap();
     assert_fails(&run("kept.csv"), 2, &["--csv kept.csv: is read-only"]);
     assert_eq!(std::fs::read_to_string(dir.join("kept.csv")).unwrap(), "keep me\n");
     assert_fails(&run("."), 2, &["--csv .: is a directory"]);
@@ -700,7 +698,11 @@ fn an_interrupted_run_leaves_no_temporary_file() {
             .unwrap();
         wait_for_temporary_file(&dir);
         let pid = child.id().to_string();
-        assert!(Command::new("kill").args([&format!("-{signal}"), &pid]).status().unwrap().success());
+        assert!(Command::new("kill")
+            .args([&format!("-{signal}"), &pid])
+            .status()
+            .unwrap()
+            .success());
         let status = child.wait().unwrap();
         assert_eq!(status.signal(), Some(number), "{status:?}");
         assert!(leftovers(&dir, &["out.csv"]).is_empty(), "{:?}", leftovers(&dir, &["out.csv"]));
@@ -763,7 +765,17 @@ fn sizes_beyond_the_limits_are_refused_before_the_run() {
         &["--record-every 0.00001 over --duration 999 would record", "more than the limit of 1e6"],
     );
     assert_rejected(
-        &["simulate", "-m", "planar-wip", "--integrator", "rk4", "--step", "1e-7", "--duration", "10"],
+        &[
+            "simulate",
+            "-m",
+            "planar-wip",
+            "--integrator",
+            "rk4",
+            "--step",
+            "1e-7",
+            "--duration",
+            "10",
+        ],
         &["--step 0.0000001: --duration 10 would take more than 1e7 steps", "raise --step"],
     );
     assert_rejected(&["verify", "--samples", "1000000"], &["--samples 1000000: give 1 to 100000"]);
@@ -843,9 +855,17 @@ fn parameters_outside_their_physical_range_are_rejected() {
         ("full-wip", "g=0", "gravity `g` must be positive"),
         ("pendulum", "g=-1", "gravity `g` must be positive"),
         ("two-link-arm", "g=-9.81", "gravity `g` must not be negative, got -9.81"),
-        ("planar-wip", "l=0", "`l`, the distance from the pivot to the centre of mass, must be positive, got 0"),
+        (
+            "planar-wip",
+            "l=0",
+            "`l`, the distance from the pivot to the centre of mass, must be positive, got 0",
+        ),
         ("cart-pole", "l=-0.5", "must be positive, got -0.5"),
-        ("incline-wip", "beta=2", "slope `beta` must be between -90° and 90° (±1.5708 rad), got 2 rad (114.6°)"),
+        (
+            "incline-wip",
+            "beta=2",
+            "slope `beta` must be between -90° and 90° (±1.5708 rad), got 2 rad (114.6°)",
+        ),
         ("incline-wip", "beta=-1.5708", "slope `beta` must be between -90° and 90°"),
     ] {
         let o = wip(&["simulate", "-m", model, "--param", assignment]);

@@ -461,7 +461,10 @@ fn verify(samples: usize) -> Result<ExitCode, CliError> {
 /// `wip simulate`.
 fn simulate(args: &SimulateArgs) -> Result<ExitCode, CliError> {
     if let Some(path) = &args.plot {
-        if path.as_os_str() != "-"
+        // The name matters for a file (its viewer goes by it), not for `-`, a device or a pipe.
+        let special =
+            path.as_os_str() == "-" || std::fs::metadata(path).is_ok_and(|m| !m.is_file());
+        if !special
             && path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref()
                 != Some("svg")
         {
@@ -595,7 +598,8 @@ fn ending(entry: &Entry, report: &Report) -> Option<String> {
 /// The CSV's comment lines: what was run and how, so that the file says where it came from.
 fn csv_comments(args: &SimulateArgs, report: &Report) -> Vec<String> {
     let mut lines = vec![format!("wip simulate --model {}", args.model.name)];
-    let set: Vec<String> = args.params.iter().map(|p| format!("--params {}", p.display())).collect();
+    let set: Vec<String> =
+        args.params.iter().map(|p| format!("--params {}", p.display())).collect();
     let assigned: Vec<String> = args.param.iter().map(|(n, v)| format!("{n}={v}")).collect();
     if !set.is_empty() || !assigned.is_empty() {
         let mut all = set;

@@ -214,9 +214,15 @@ enum Destination {
     Stdout,
     /// A regular file or a new one: `target` (the path with symbolic links resolved) is replaced
     /// by `temporary`, which exists from [`Output::prepare`] until [`Output::write`].
-    Replace { target: PathBuf, temporary: PathBuf, file: Option<std::fs::File> },
+    Replace {
+        target: PathBuf,
+        temporary: PathBuf,
+        file: Option<std::fs::File>,
+    },
     /// A device, pipe or socket, opened only when written.
-    InPlace { target: PathBuf },
+    InPlace {
+        target: PathBuf,
+    },
 }
 
 /// Which file a path names: a device and inode for an existing file, the canonical path for one
@@ -248,8 +254,8 @@ pub fn remove_temporary_files_on_signal() -> Result<(), CliError> {
     use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
     static INSTALLED: OnceLock<Result<(), String>> = OnceLock::new();
     let installed = INSTALLED.get_or_init(|| {
-        let mut signals =
-            signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]).map_err(|e| e.to_string())?;
+        let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP])
+            .map_err(|e| e.to_string())?;
         std::thread::spawn(move || {
             if let Some(signal) = signals.forever().next() {
                 // The guard lives until the process ends: no rename can start after the removal.
@@ -287,7 +293,10 @@ impl Output {
         }
         let target = match std::fs::symlink_metadata(path) {
             Ok(m) if m.file_type().is_symlink() => std::fs::canonicalize(path).map_err(|_| {
-                refuse("is a symbolic link to a file that does not exist (name the file itself)".into())
+                refuse(
+                    "is a symbolic link to a file that does not exist (name the file itself)"
+                        .into(),
+                )
             })?,
             _ => path.to_path_buf(),
         };
@@ -295,20 +304,18 @@ impl Output {
         if !dir.is_dir() {
             return Err(refuse(format!("directory `{}` does not exist", dir.display())));
         }
-        let identity = identity(&target).ok_or_else(|| {
-            refuse("cannot resolve its directory".into())
-        })?;
+        let identity =
+            identity(&target).ok_or_else(|| refuse("cannot resolve its directory".into()))?;
         let destination = match std::fs::metadata(&target) {
             Ok(m) if m.is_dir() => return Err(refuse("is a directory".into())),
             Ok(m) if m.is_file() && m.permissions().readonly() => {
-                return Err(refuse(
-                    "is read-only; make it writable or choose another file".into(),
-                ))
+                return Err(refuse("is read-only; make it writable or choose another file".into()))
             }
             Ok(m) if !m.is_file() => Destination::InPlace { target },
             _ => {
-                let (temporary, file) = create_temporary(&target)
-                    .map_err(|e| CliError::failed(format!("cannot write `{}`: {e}", path.display())))?;
+                let (temporary, file) = create_temporary(&target).map_err(|e| {
+                    CliError::failed(format!("cannot write `{}`: {e}", path.display()))
+                })?;
                 Destination::Replace { target, temporary, file: Some(file) }
             }
         };
@@ -331,7 +338,8 @@ impl Output {
     /// # Errors
     /// [`CliError::Input`] naming both options.
     pub fn check_distinct(&self, other: &Self) -> Result<(), CliError> {
-        if self.identity == other.identity && !matches!(self.identity, Identity::Inode(_, _, true)) {
+        if self.identity == other.identity && !matches!(self.identity, Identity::Inode(_, _, true))
+        {
             return Err(CliError::input(format!(
                 "{} {} and {} {} are the same file; name two different files",
                 self.option,
@@ -376,7 +384,9 @@ impl Output {
             }
             Destination::Replace { target, temporary, file } => {
                 let Some(mut file) = file.take() else {
-                    return Err(CliError::failed(format!("internal error: `{shown}` written twice")));
+                    return Err(CliError::failed(format!(
+                        "internal error: `{shown}` written twice"
+                    )));
                 };
                 let permissions = std::fs::metadata(&*target).ok().map(|m| m.permissions());
                 let filled = (|| {
@@ -416,9 +426,9 @@ impl Drop for Output {
 /// Creates `.NAME.PID.tmp` (or `.NAME.PID.K.tmp` if that exists) next to `target`, registered
 /// for removal on a signal.
 fn create_temporary(target: &Path) -> std::io::Result<(PathBuf, std::fs::File)> {
-    let name = target.file_name().ok_or_else(|| {
-        std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file name")
-    })?;
+    let name = target
+        .file_name()
+        .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file name"))?;
     let mut files = pending();
     for k in 0..100 {
         let mut temporary_name = std::ffi::OsString::from(".");

@@ -324,9 +324,10 @@ pub fn check_ranges(
     }
     match problem {
         None => Ok(()),
-        Some(what) => {
-            Err(CliError::input(format!("non-physical parameters for {model_name}: {what}{}", set_text(assignments))))
-        }
+        Some(what) => Err(CliError::input(format!(
+            "non-physical parameters for {model_name}: {what}{}",
+            set_text(assignments)
+        ))),
     }
 }
 
