@@ -277,7 +277,8 @@ where
     Ok(())
 }
 
-/// Checks the ranges of the parameters (name and value) that share one meaning across the
+/// Checks the ranges of the parameters (name and value, finite: the readers refuse NaN) that
+/// share one meaning across the
 /// models, wherever a model has them, with each rule's reason:
 ///
 /// - `g` (m/s², gravity along −z of the model's world frame) is not negative: a negative `g` turns
@@ -299,24 +300,24 @@ pub fn check_ranges(
     let value = |name: &str| parameters.iter().find(|(p, _)| *p == name).map(|&(_, x)| x);
     let mut problem = None;
     if let Some(g) = value("g") {
-        if balancing && !(g > 0.0) {
+        if balancing && g <= 0.0 {
             problem = Some(format!(
                 "gravity `g` must be positive for a balancing model, got {g} m/s² (without \
                  gravity there is nothing to balance)"
             ));
-        } else if !(g >= 0.0) {
+        } else if g < 0.0 {
             problem = Some(format!(
                 "gravity `g` must not be negative, got {g} m/s² (it acts along −z of the model's \
                  frame)"
             ));
         }
     }
-    if let Some(l) = value("l").filter(|l| !(*l > 0.0)) {
+    if let Some(l) = value("l").filter(|l| *l <= 0.0) {
         problem.get_or_insert(format!(
             "`l`, the distance from the pivot to the centre of mass, must be positive, got {l} m"
         ));
     }
-    if let Some(beta) = value("beta").filter(|b| !(b.abs() < std::f64::consts::FRAC_PI_2)) {
+    if let Some(beta) = value("beta").filter(|b| b.abs() >= std::f64::consts::FRAC_PI_2) {
         problem.get_or_insert(format!(
             "slope `beta` must be between -90° and 90° (±1.5708 rad), got {beta} rad ({:.1}°)",
             beta.to_degrees()
