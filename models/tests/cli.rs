@@ -923,3 +923,54 @@ fn params_lists_every_parameter_and_its_toml_reads_back() {
         assert!(o.status.success(), "{e}: {}", stderr(&o));
     }
 }
+
+/// Runs `wip args…` in `dir` as an unprivileged user: as `nobody` through `setpriv` when the
+/// tests run as root (root may write anything, so the permission checks would not be tested),
+/// directly otherwise. `None` if that is impossible here (root without `setpriv`).
+fn wip_unprivileged(dir: &Path, args: &[&str]) -> Option<Output> {
+    let uid = Command::new("id").arg("-u").output().ok()?;
+    if String::from_utf8_lossy(&uid.stdout).trim() != "0" {
+        return Some(wip_in(dir, args));
+    }
+    Command::new("setpriv")
+        .args(["--reuid=65534", "--regid=65534", "--clear-groups", WIP])
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .ok()
+}
+
+/// Without permission to write the directory or the file, the run fails before it starts
+/// (nothing is printed, nothing is created) with the OS error, and the other user's file is not
+/// replaced although the directory would allow the rename.
+#[test]
+fn outputs_without_permission_fail_before_the_run() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = scratch("permissions");
+    let closed = dir.join("closed");
+    let open = dir.join("open");
+    std::fs::create_dir_all(&closed).unwrap();
+    std::fs::create_dir_all(&open).unwrap();
+    for (d, mode) in [(&dir, 0o755), (&closed, 0o555), (&open, 0o777)] {
+        std::fs::set_permissions(d, std::fs::Permissions::from_mode(mode)).unwrap();
+    }
+    std::fs::write(open.join("theirs.csv"), "not yours\n").unwrap();
+    std::fs::set_permissions(open.join("theirs.csv"), std::fs::Permissions::from_mode(0o644))
+        .unwrap();
+    let simulate = ["simulate", "-m", "planar-wip", "--duration", "0.1", "--csv"];
+    let Some(o) = wip_unprivileged(&closed, &[&simulate[..], &["out.csv"]].concat()) else {
+        eprintln!("skipped: running as root without setpriv, no unprivileged user to test with");
+        return;
+    };
+    if stderr(&o).contains("setpriv") {
+        eprintln!("skipped: setpriv cannot change the user here: {}", stderr(&o));
+        return;
+    }
+    assert_fails(&o, 1, &["cannot write `out.csv`: Permission denied"]);
+    assert!(stdout(&o).is_empty(), "refused before the run: {}", stdout(&o));
+    assert!(leftovers(&closed, &[]).is_empty());
+    let o = wip_unprivileged(&open, &[&simulate[..], &["theirs.csv"]].concat()).unwrap();
+    assert_fails(&o, 1, &["cannot write `theirs.csv`: Permission denied"]);
+    assert_eq!(std::fs::read_to_string(open.join("theirs.csv")).unwrap(), "not yours\n");
+    assert!(leftovers(&open, &["theirs.csv"]).is_empty());
+}

@@ -197,7 +197,9 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 ///   stays a link); a link to nothing is refused;
 /// - a device, a named pipe or a socket: opened for writing and written in place, never
 ///   truncated, removed or replaced (`/dev/null` stays a device; a pipe's reader gets the data);
-/// - a directory, a read-only file, or a path whose directory does not exist: refused.
+/// - a directory, a read-only file, or a path whose directory does not exist: refused. A file
+///   this process may not open for writing, or a directory it may not create the temporary file
+///   in, fails before the run with the OS error.
 #[derive(Debug)]
 pub struct Output {
     /// The option that named it, for messages (`--csv`).
@@ -312,7 +314,14 @@ impl Output {
                 return Err(refuse("is read-only; make it writable or choose another file".into()))
             }
             Ok(m) if !m.is_file() => Destination::InPlace { target },
-            _ => {
+            result => {
+                // Replace only a file this process could have written in place: a directory
+                // that others may write to would let the rename replace someone else's file.
+                if result.is_ok() {
+                    std::fs::OpenOptions::new().write(true).open(&target).map_err(|e| {
+                        CliError::failed(format!("cannot write `{}`: {e}", path.display()))
+                    })?;
+                }
                 let (temporary, file) = create_temporary(&target).map_err(|e| {
                     CliError::failed(format!("cannot write `{}`: {e}", path.display()))
                 })?;
