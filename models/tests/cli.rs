@@ -527,6 +527,7 @@ fn a_fall_stops_the_run_and_keeps_what_was_computed() {
     assert!(rows.windows(2).all(|w| w[1][0] > w[0][0]), "times increase");
     let svg = std::fs::read_to_string(dir.join("run.svg")).unwrap();
     assert!(svg.trim_end().ends_with("</svg>"));
+    assert!(svg.contains("(stopped at t = 0.46"), "the plot marks the stop");
     assert!(leftovers(&dir, &["run.csv", "run.svg"]).is_empty());
 
     // The inverted pendulum without a controller falls too; hanging, it has nothing to fall from.
@@ -973,4 +974,30 @@ fn outputs_without_permission_fail_before_the_run() {
     assert_fails(&o, 1, &["cannot write `theirs.csv`: Permission denied"]);
     assert_eq!(std::fs::read_to_string(open.join("theirs.csv")).unwrap(), "not yours\n");
     assert!(leftovers(&open, &["theirs.csv"]).is_empty());
+}
+
+/// A long run is thinned for the plot, not for the CSV.
+#[test]
+fn a_long_run_gives_a_small_plot_and_a_full_csv() {
+    let dir = scratch("long-plot");
+    let o = wip_in(
+        &dir,
+        &[
+            "simulate",
+            "-m",
+            "planar-wip",
+            "--duration",
+            "20",
+            "--record-every",
+            "0.0005",
+            "--csv",
+            "long.csv",
+            "--plot",
+            "long.svg",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(read_csv(&dir.join("long.csv")).1.len(), 40001);
+    let size = std::fs::metadata(dir.join("long.svg")).unwrap().len();
+    assert!(size < 1_500_000, "the SVG has {size} bytes");
 }

@@ -544,9 +544,17 @@ fn simulate(args: &SimulateArgs) -> Result<ExitCode, CliError> {
         written.push(format!("{name} ({rows} rows)"));
     }
     if let Some(output) = plot {
+        let reason = match report.termination {
+            Termination::Completed => None,
+            Termination::Stopped { .. } if report.diverged => Some("diverged numerically"),
+            Termination::Stopped { reason, .. } => Some(reason),
+            Termination::Diverged { .. } => Some("diverged numerically"),
+            Termination::StepLimit { .. } => Some("step limit"),
+            Termination::Failed { .. } => Some("integrator failed"),
+        };
         let svg = report
             .trajectory
-            .to_svg()
+            .to_svg(reason.map(|why| (until, why)))
             .map_err(|e| CliError::failed(format!("cannot draw the plot: {e}")))?;
         let name = shown(&output);
         output.write(svg.as_bytes())?;

@@ -75,9 +75,13 @@ impl Trajectory {
     /// models, the other angles (degrees), the lengths (m) if any, the velocities ν and the
     /// inputs u, against time.
     ///
+    /// A run that ended early at `stop = (t, why)` has a red line at `t` on every panel and
+    /// says why in the captions. A long run is thinned for the plot (never for the CSV) by
+    /// [`thin`], so the file stays small while every peak stays visible.
+    ///
     /// # Errors
     /// A message if plotters fails (it should not: it draws into a string).
-    pub fn to_svg(&self) -> Result<String, String> {
+    pub fn to_svg(&self, stop: Option<(f64, &str)>) -> Result<String, String> {
         let nq = self.coordinates.len();
         let nv = self.velocities.len();
         let time: Vec<f64> = self.rows.iter().map(|r| r[0]).collect();
@@ -126,10 +130,13 @@ impl Trajectory {
             let root = SVGBackend::with_string(&mut svg, (900, height)).into_drawing_area();
             root.fill(&WHITE).map_err(|e| e.to_string())?;
             let areas = root.split_evenly((panels.len(), 1));
+            let stop_note = stop.map_or(String::new(), |(t, why)| {
+                format!(" (stopped at t = {t:.3} s, red line: {why})")
+            });
             for (area, (title, series)) in areas.iter().zip(&panels) {
                 let (lo, hi) = range(series.iter().flat_map(|(_, ys)| ys.iter().copied()));
                 let mut chart = ChartBuilder::on(area)
-                    .caption(format!("{}: {title}", self.model), ("sans-serif", 16))
+                    .caption(format!("{}: {title}{stop_note}", self.model), ("sans-serif", 16))
                     .margin(8)
                     .x_label_area_size(32)
                     .y_label_area_size(64)
@@ -141,12 +148,14 @@ impl Trajectory {
                     .light_line_style(WHITE.mix(0.0))
                     .draw()
                     .map_err(|e| e.to_string())?;
+                if let Some((t, _)) = stop {
+                    let mark = PathElement::new([(t, lo), (t, hi)], RED.stroke_width(2));
+                    chart.draw_series(std::iter::once(mark)).map_err(|e| e.to_string())?;
+                }
                 for (k, (name, ys)) in series.iter().enumerate() {
                     let color = Palette99::pick(k).to_rgba();
-                    let points =
-                        time.iter().zip(ys).filter(|(_, y)| y.is_finite()).map(|(&t, &y)| (t, y));
                     chart
-                        .draw_series(LineSeries::new(points, color.stroke_width(2)))
+                        .draw_series(LineSeries::new(thin(&time, ys), color.stroke_width(2)))
                         .map_err(|e| e.to_string())?
                         .label(name.clone())
                         .legend(move |(x, y)| {
@@ -165,6 +174,42 @@ impl Trajectory {
         }
         Ok(svg)
     }
+}
+
+/// Series longer than twice this are thinned for the plot: one bucket of consecutive samples per
+/// this many, drawn by its extremes.
+const PLOT_BUCKETS: usize = 1500;
+
+/// The finite points `(t, y)` of a series, at most about `2 × PLOT_BUCKETS`: beyond that, the
+/// samples are cut into `PLOT_BUCKETS` runs of consecutive ones and each is drawn by its smallest
+/// and largest value in time order, so a line through them covers every peak that the full series
+/// has, at a fraction of the size (a 10⁶-sample run would otherwise make a 200 MB SVG).
+fn thin(time: &[f64], ys: &[f64]) -> Vec<(f64, f64)> {
+    let finite: Vec<(f64, f64)> =
+        time.iter().zip(ys).filter(|(_, y)| y.is_finite()).map(|(&t, &y)| (t, y)).collect();
+    if finite.len() <= 2 * PLOT_BUCKETS {
+        return finite;
+    }
+    let size = finite.len().div_ceil(PLOT_BUCKETS);
+    let mut points = Vec::with_capacity(2 * PLOT_BUCKETS + 2);
+    for bucket in finite.chunks(size) {
+        let by_value = |a: &&(f64, f64), b: &&(f64, f64)| a.1.total_cmp(&b.1);
+        let (low, high) =
+            (bucket.iter().min_by(by_value).copied(), bucket.iter().max_by(by_value).copied());
+        if let (Some(low), Some(high)) = (low, high) {
+            let (first, second) = if low.0 <= high.0 { (low, high) } else { (high, low) };
+            points.push(first);
+            if second != first {
+                points.push(second);
+            }
+        }
+    }
+    if let (Some(&last), Some(&end)) = (points.last(), finite.last()) {
+        if last != end {
+            points.push(end);
+        }
+    }
+    points
 }
 
 /// One line of a panel: its name and its values at the samples' times.
@@ -306,8 +351,8 @@ impl Output {
         if !dir.is_dir() {
             return Err(refuse(format!("directory `{}` does not exist", dir.display())));
         }
-        let identity =
-            identity(&target).ok_or_else(|| refuse("cannot resolve its directory".into()))?;
+        let identity = identity(&target)
+            .ok_or_else(|| refuse("is not a file name (name a file, or `-`)".into()))?;
         let destination = match std::fs::metadata(&target) {
             Ok(m) if m.is_dir() => return Err(refuse("is a directory".into())),
             Ok(m) if m.is_file() && m.permissions().readonly() => {
@@ -519,9 +564,25 @@ mod tests {
 
     #[test]
     fn svg_is_a_document() {
-        let svg = sample().to_svg().unwrap();
+        let svg = sample().to_svg(Some((0.01, "fell over"))).unwrap();
+        assert!(svg.contains("stopped at t = 0.010 s"), "the early stop is marked");
         assert!(svg.starts_with("<svg") || svg.starts_with("<?xml"), "{}", &svg[..40]);
         assert!(svg.contains("theta"));
+    }
+
+    #[test]
+    fn a_long_series_is_thinned_to_its_extremes() {
+        let n = 100_000;
+        let time: Vec<f64> = (0..n).map(|i| i as f64).collect();
+        let mut ys = vec![0.0; n];
+        ys[54_321] = 7.0;
+        ys[77_777] = -3.0;
+        let points = thin(&time, &ys);
+        assert!(points.len() <= 2 * PLOT_BUCKETS + 1, "{}", points.len());
+        assert!(points.contains(&(54_321.0, 7.0)) && points.contains(&(77_777.0, -3.0)));
+        assert!(points.windows(2).all(|w| w[0].0 < w[1].0), "in time order");
+        assert_eq!(points.last(), Some(&(99_999.0, 0.0)));
+        assert_eq!(thin(&time[..10], &ys[..10]).len(), 10, "short series are drawn whole");
     }
 
     #[test]
