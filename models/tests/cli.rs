@@ -763,7 +763,11 @@ fn a_numerical_blow_up_is_reported_as_divergence() {
 fn sizes_beyond_the_limits_are_refused_before_the_run() {
     assert_rejected(
         &["simulate", "-m", "full-wip", "--duration", "999", "--record-every", "1e-5"],
-        &["--record-every 0.00001 over --duration 999 would record", "more than the limit of 1e6"],
+        &[
+            "--record-every 0.00001 over --duration 999 would record",
+            "more than the limit of 1e6",
+            "raise --record-every to at least 0.001 s or shorten --duration",
+        ],
     );
     assert_rejected(
         &[

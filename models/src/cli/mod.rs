@@ -625,6 +625,18 @@ fn csv_comments(args: &SimulateArgs, report: &Report) -> Vec<String> {
     lines
 }
 
+/// `x > 0` rounded up to two significant digits, for advice in messages (`0.000999` → `0.001`).
+fn round_up(x: f64) -> f64 {
+    let unit = 10f64.powf(x.log10().floor() - 1.0);
+    let digits = (x / unit).ceil();
+    // Divide by the inverse unit where it is exact, so `10 × 1e-4` prints as `0.001`.
+    if unit < 1.0 {
+        digits / (1.0 / unit).round()
+    } else {
+        digits * unit
+    }
+}
+
 /// Refuses, before anything is allocated or run, settings whose sizes exceed the limits: the
 /// number of recorded samples ([`MAX_SAMPLES`]); the fixed step count is checked with the
 /// integrator's other options.
@@ -637,7 +649,7 @@ fn check_sizes(args: &SimulateArgs) -> Result<(), CliError> {
              --duration",
             args.record_every,
             args.duration,
-            args.duration / (MAX_SAMPLES - 1.0)
+            round_up(args.duration / (MAX_SAMPLES - 1.0))
         )));
     }
     Ok(())
