@@ -286,9 +286,14 @@ fn models_help() -> String {
         let _ = writeln!(text, "  {:<width$} {}", e.name, e.description, width = name_width());
     }
     text.push_str(
-        "\nA run of a balancing model (the WIPs, the cart-pole, the pendulum started within 90° \
-         of upright) stops when the tilt passes 90° from upright; the summary says when, the CSV \
-         and the plot hold what was computed up to there, and the exit status is 1.",
+        "\nA run of a balancing model stops when its tilt, modulo 2π, leaves its envelope: ±90° \
+         from upright (on incline-wip, where the body meets the slope). A wheeled model started \
+         outside it is refused (exit status 2); the pendulum and the cart-pole released hanging \
+         run unchecked. The summary says when and why a run stopped (fell over, diverged \
+         numerically, step limit), the CSV and the plot hold what was computed up to there, and \
+         the exit status is 1.\n\nOutputs: `-` is standard output; a regular file is replaced \
+         atomically, a device or pipe written in place, a symbolic link followed; two outputs \
+         that are one file, or an output that is the --params file, are refused.",
     );
     text
 }
