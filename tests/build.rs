@@ -78,7 +78,8 @@ fn main() {
         chains.push_str(&chain_source(&format!("Chain{n}"), n));
         chains.push('\n');
     }
-    fs::write(Path::new(&out_dir).join("chains.rs"), chains).expect("writing chains.rs into OUT_DIR");
+    fs::write(Path::new(&out_dir).join("chains.rs"), chains)
+        .expect("writing chains.rs into OUT_DIR");
 }
 
 /// SplitMix64.

@@ -159,17 +159,18 @@ impl Structure {
     }
 }
 
-/// Worst relative errors of M (CRBA), C q̇ + G (RNEA), G, M q̈ + C q̇ + G, K + P and the one-call
-/// `nonlinear_effects` (RNEA) against the runtime's numerical reference algorithms, over seeded
-/// random states.
+/// Worst relative errors of M (CRBA), C q̇ + G (RNEA), G, M q̈ + C q̇ + G, K + P, the one-call
+/// `nonlinear_effects` (RNEA) and the generated forward dynamics (RNEA and a dense Cholesky
+/// solve of the CRBA M) against the runtime's numerical reference algorithms, over seeded random
+/// states.
 pub fn compare_with_reference<M: Model<N>, const N: usize>(
     model: &M,
     samples: usize,
     seed: u64,
-) -> [f64; 6] {
+) -> [f64; 7] {
     let mut ws = ReferenceWorkspace::<f64, N>::new::<M>();
     let mut rng = Rng::new(seed);
-    let mut worst = [0.0f64; 6];
+    let mut worst = [0.0f64; 7];
     for _ in 0..samples {
         let q = rng.vector::<N>(3.0);
         let qd = rng.vector::<N>(2.0);
@@ -192,6 +193,10 @@ pub fn compare_with_reference<M: Model<N>, const N: usize>(
         let combined = model.nonlinear_effects(&q, &qd);
         worst[5] = worst[5]
             .max(rel_err(&combined, &reference::coriolis_plus_gravity(model, &mut ws, &q, &qd)));
+        let qdd_ref = reference::try_forward_dynamics(model, &mut ws, &q, &qd, &tau)
+            .expect("M is positive definite at every sample");
+        let qdd_gen = model.try_forward_dynamics(&q, &qd, &tau).expect("finite forward dynamics");
+        worst[6] = worst[6].max(rel_err(&qdd_gen, &qdd_ref));
     }
     worst
 }
@@ -206,6 +211,7 @@ pub fn assert_agrees<M: Model<N>, const N: usize>(model: &M, samples: usize, see
         "M q̈ + C q̇ + G (RNEA)",
         "K + P",
         "nonlinear_effects (RNEA)",
+        "forward_dynamics (RNEA + Cholesky)",
     ];
     for (l, e) in labels.iter().zip(w) {
         assert!(

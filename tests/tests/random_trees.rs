@@ -19,11 +19,12 @@ const REFERENCE: f64 = 1e-10;
 const EXACT: f64 = 1e-10;
 const FD: f64 = 1e-6;
 
-/// Worst relative errors of M, C q̇ + G and G against the reference over seeded random states.
-fn against_reference<M: Model<N>, const N: usize>(model: &M, seed: u64) -> [f64; 3] {
+/// Worst relative errors of M, C q̇ + G, G and forward dynamics against the reference over
+/// seeded random states.
+fn against_reference<M: Model<N>, const N: usize>(model: &M, seed: u64) -> [f64; 4] {
     let mut ws = ReferenceWorkspace::<f64, N>::new::<M>();
     let mut rng = Rng::new(seed);
-    let mut worst = [0.0f64; 3];
+    let mut worst = [0.0f64; 4];
     for _ in 0..50 {
         let q = rng.vector::<N>(3.0);
         let qd = rng.vector::<N>(2.0);
@@ -34,13 +35,18 @@ fn against_reference<M: Model<N>, const N: usize>(model: &M, seed: u64) -> [f64;
         worst[1] = worst[1].max(rel_err(&nle, &bias));
         let g = reference::gravity_torque(model, &mut ws, &q);
         worst[2] = worst[2].max(rel_err(&model.gravity(&q), &g));
+        let tau = rng.vector::<N>(2.0);
+        let qdd = reference::try_forward_dynamics(model, &mut ws, &q, &qd, &tau).expect("M > 0");
+        let gen = model.try_forward_dynamics(&q, &qd, &tau).expect("finite forward dynamics");
+        worst[3] = worst[3].max(rel_err(&gen, &qdd));
     }
     worst
 }
 
 fn check<M: Model<N>, const N: usize>(model: &M, summary: &str, seed: u64) {
     let worst = against_reference(model, seed);
-    for (label, e) in ["M (CRBA)", "C q̇ + G (RNEA)", "G (RNEA)"].iter().zip(worst) {
+    let labels = ["M (CRBA)", "C q̇ + G (RNEA)", "G (RNEA)", "q̈ (RNEA + Cholesky)"];
+    for (label, e) in labels.iter().zip(worst) {
         assert!(
             e <= REFERENCE,
             "{} ({summary}): {label} differs from the reference by {e:e} (tolerance {REFERENCE:e})",

@@ -134,6 +134,25 @@ pub trait Model<const N: usize>: Sized {
         Self::coriolis_vector_with(k, q, qd) + Self::gravity_with(k, q)
     }
 
+    /// Forward dynamics `q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇ − G(q))` (eq. 3.59 solved for q̈), `tau` the
+    /// generalized forces (N·m or N by coordinate type). The derive emits M and C q̇ + G followed
+    /// by a factorization `M = Lᵀ D L` that follows the tree's sparsity (Featherstone, *Rigid Body
+    /// Dynamics Algorithms*, 2008, §6.5, with any fill worked out at compile time); this default,
+    /// for hand-written models, is a dense Cholesky solve. A singular M (non-physical parameters)
+    /// gives non-finite components: [`Model::try_forward_dynamics`] reports it as an error.
+    fn forward_dynamics_with<T: Scalar>(
+        k: &Self::Constants<T>,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        tau: &SVector<T, N>,
+    ) -> SVector<T, N> {
+        let rhs = tau - Self::nonlinear_effects_with(k, q, qd);
+        match Self::mass_matrix_with(k, q).cholesky() {
+            Some(c) => c.solve(&rhs),
+            None => SVector::from_element(crate::__private::lit(f64::NAN)),
+        }
+    }
+
     /// Christoffel symbols of the first kind, `c[i][j][k] = c_ijk = ½(∂m_kj/∂q_i + ∂m_ki/∂q_j −
     /// ∂m_ij/∂q_k)` (eq. 3.57); symmetric in `i, j`.
     fn christoffel_with<T: Scalar>(k: &Self::Constants<T>, q: &SVector<T, N>) -> [[[T; N]; N]; N];
@@ -192,6 +211,40 @@ pub trait Model<const N: usize>: Sized {
     /// `C(q, q̇) q̇ + G(q)`; see [`Model::nonlinear_effects_with`].
     fn nonlinear_effects<T: Scalar>(&self, q: &SVector<T, N>, qd: &SVector<T, N>) -> SVector<T, N> {
         Self::nonlinear_effects_with(&self.constants(), q, qd)
+    }
+
+    /// `q̈` from `τ`; see [`Model::forward_dynamics_with`].
+    fn forward_dynamics<T: Scalar>(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        tau: &SVector<T, N>,
+    ) -> SVector<T, N> {
+        Self::forward_dynamics_with(&self.constants(), q, qd, tau)
+    }
+
+    /// `q̈` from `τ`, or an error: a non-finite input ([`Error::NonFinite`]) or a singular M
+    /// ([`Error::SingularMassMatrix`]); see [`Model::forward_dynamics_with`].
+    ///
+    /// # Errors
+    /// As above; nothing is computed from a non-finite input.
+    fn try_forward_dynamics<T: Scalar>(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        tau: &SVector<T, N>,
+    ) -> Result<SVector<T, N>, crate::Error> {
+        for (input, v) in [("q", q), ("qd", qd), ("tau", tau)] {
+            if let Some(index) = v.iter().position(|x| !x.is_finite()) {
+                return Err(crate::Error::NonFinite { input, index });
+            }
+        }
+        let qdd = self.forward_dynamics(q, qd, tau);
+        if qdd.iter().all(|x| x.is_finite()) {
+            Ok(qdd)
+        } else {
+            Err(crate::Error::SingularMassMatrix)
+        }
     }
 
     /// Christoffel symbols; see [`Model::christoffel_with`].

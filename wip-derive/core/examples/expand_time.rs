@@ -57,6 +57,12 @@ fn main() {
         eprintln!("error: no struct with #[model(...)] in {path}");
         std::process::exit(2);
     }
+    if std::env::var_os("WIP_PRINT").is_some() {
+        for input in &inputs {
+            println!("{}", wip_derive_core::expand(input));
+        }
+        return;
+    }
     for input in &inputs {
         let mut times = Vec::new();
         let mut size = 0;

@@ -144,6 +144,9 @@ pub enum Output {
 pub enum Composition {
     /// `c_ijk = C(q, e_i)_kj`: C is linear in q̇.
     ChristoffelFromCoriolis,
+    /// `q̈ = M⁻¹ (τ − C q̇ − G)` by `M = Lᵀ D L` (Featherstone's LTDL): `fill[k]` lists the
+    /// columns `i < k` of row k of L that can be non-zero, in decreasing order.
+    ForwardDynamics { fill: Vec<Vec<usize>> },
     /// `M̄ = Sᵀ M S`.
     ReducedMassMatrix,
     /// `C̄ = Sᵀ (M Ṡ + C S)` at `q̇ = S ν`.
@@ -572,6 +575,8 @@ pub fn plan(d: &Derived) -> Plan {
         }),
     }
 
+    plan_forward_dynamics(&mut plan, n);
+
     let c = candidate(sym, &consts, Form::Direct, None, |s| {
         Output::Scalar(s.value(&d.potential_energy))
     });
@@ -649,6 +654,54 @@ pub fn plan(d: &Derived) -> Plan {
         ops,
     });
     plan
+}
+
+/// Forward dynamics from the planned M and C q̇ + G and a sparse `M = Lᵀ D L`.
+///
+/// Eliminating coordinate k (from the last to the first) subtracts `M_ik M_kj / M_kk` from every
+/// pair `i, j < k` of row k's non-zeros, which may fill entries that were zero; the fill is
+/// worked out here on M's pattern, so the emitted factorization touches exactly the entries that
+/// can be non-zero. For a kinematic tree numbered parents first, row k's non-zeros are k's
+/// ancestors and there is no fill (Featherstone 2008, §6.5): the cost is Σ_k d_k (d_k + 3) / 2
+/// multiply-adds for depths d_k, against n³/6 for a dense factorization.
+fn plan_forward_dynamics(plan: &mut Plan, n: usize) {
+    let mut pattern = vec![vec![false; n]; n];
+    if let Some(FunctionPlan {
+        body: Body::Program { output: Output::Matrix { entries, .. }, .. },
+        ..
+    }) = plan.get("mass_matrix")
+    {
+        for &(i, j, _) in entries {
+            pattern[i.max(j)][i.min(j)] = true;
+        }
+    }
+    let mut fill: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let mut ops = sum_ops(&[plan.ops("mass_matrix"), plan.ops("nonlinear_effects")]);
+    ops.add += n;
+    for k in (0..n).rev() {
+        let row: Vec<usize> = (0..k).rev().filter(|&i| pattern[k][i]).collect();
+        ops.div += 1;
+        ops.mul += row.len();
+        for (a, &i) in row.iter().enumerate() {
+            for &j in &row[a..] {
+                pattern[i][j] = true;
+                ops.mul += 1;
+                ops.add += 1;
+            }
+        }
+        // The two triangular solves and the diagonal scaling.
+        ops.mul += 2 * row.len() + 1;
+        ops.add += 2 * row.len();
+        fill[k] = row;
+    }
+    plan.push(FunctionPlan {
+        owner: Trait::Model,
+        name: "forward_dynamics",
+        form: Form::Composed,
+        compared: false,
+        body: Body::Composed(Composition::ForwardDynamics { fill }),
+        ops,
+    });
 }
 
 /// `impl Actuated` and `impl Constrained`: B, A, S, Ṡ and the reduced dynamics, each reduced

@@ -270,11 +270,8 @@ pub fn recursive_regressor(
     let mut esym = Sym::new();
     esym.inline_limit = usize::MAX;
     esym.term_cap = ENERGY_TERM_CAP;
-    let energy = if expand_energy {
-        energy_base(&mut esym, sym, model, j_fields.len(), n)
-    } else {
-        None
-    };
+    let energy =
+        if expand_energy { energy_base(&mut esym, sym, model, j_fields.len(), n) } else { None };
     let (base, unidentifiable) = match energy {
         Some(found) => found,
         // Too large to expand (long trees about arbitrary axes, and every model past the

@@ -47,6 +47,7 @@ pub fn emit(model: &Model, d: &Derived, plan: &Plan) -> TokenStream {
     let coriolis_vector_body = body("coriolis_vector");
     let gravity_body = body("gravity");
     let christoffel_body = body("christoffel");
+    let forward_body = body("forward_dynamics");
     let potential_body = body("potential_energy");
     let frame_body = body("frame_arguments");
     let constants_body = body("constants");
@@ -133,6 +134,15 @@ pub fn emit(model: &Model, d: &Derived, plan: &Plan) -> TokenStream {
                     __wip_q: &::wip_runtime::__private::nalgebra::SVector<T, #nn>,
                 ) -> ::wip_runtime::__private::nalgebra::SVector<T, #nn> {
                     #gravity_body
+                }
+
+                fn forward_dynamics_with<T: ::wip_runtime::Scalar>(
+                    __wip_k: &[T; #k_len_lit],
+                    __wip_q: &::wip_runtime::__private::nalgebra::SVector<T, #nn>,
+                    __wip_qd: &::wip_runtime::__private::nalgebra::SVector<T, #nn>,
+                    __wip_tau: &::wip_runtime::__private::nalgebra::SVector<T, #nn>,
+                ) -> ::wip_runtime::__private::nalgebra::SVector<T, #nn> {
+                    #forward_body
                 }
 
                 fn christoffel_with<T: ::wip_runtime::Scalar>(
@@ -228,6 +238,65 @@ fn composition(d: &Derived, c: &Composition) -> TokenStream {
             }
             __wip_out
         },
+        // `M = Lᵀ D L` in place in `__wip_a` (L below the diagonal), `__wip_d` = D⁻¹, then the
+        // two triangular solves on `__wip_x`; every index constant. Each step is a block of its
+        // own (`{ let t = …; a[(i, j)] = t; }`: the value is read before the entry is borrowed
+        // for writing), so the lexical scopes are siblings, not nested (see `program`).
+        Composition::ForwardDynamics { fill } => {
+            let mut factor = TokenStream::new();
+            for k in (0..n).rev() {
+                let kl = u(k);
+                for &i in &fill[k] {
+                    let il = u(i);
+                    factor.extend(
+                        quote!({ let __wip_t = __wip_a[(#kl, #il)]; __wip_r[#il] = __wip_t; }),
+                    );
+                }
+                factor.extend(quote!({ let __wip_t = ::wip_runtime::__private::nalgebra::one::<T>() / __wip_a[(#kl, #kl)]; __wip_d[#kl] = __wip_t; }));
+                for &i in &fill[k] {
+                    let il = u(i);
+                    factor.extend(quote!({ let __wip_t = __wip_r[#il] * __wip_d[#kl]; __wip_a[(#kl, #il)] = __wip_t; }));
+                }
+                for (a, &i) in fill[k].iter().enumerate() {
+                    for &j in &fill[k][a..] {
+                        let (il, jl) = (u(i), u(j));
+                        factor.extend(quote! {
+                            { let __wip_t = __wip_a[(#il, #jl)] - __wip_a[(#kl, #il)] * __wip_r[#jl]; __wip_a[(#il, #jl)] = __wip_t; }
+                        });
+                    }
+                }
+            }
+            let mut solve = TokenStream::new();
+            for i in (0..n).rev() {
+                let il = u(i);
+                for &j in &fill[i] {
+                    let jl = u(j);
+                    solve.extend(quote!({ let __wip_t = __wip_x[#jl] - __wip_a[(#il, #jl)] * __wip_x[#il]; __wip_x[#jl] = __wip_t; }));
+                }
+            }
+            for i in 0..n {
+                let il = u(i);
+                solve.extend(
+                    quote!({ let __wip_t = __wip_x[#il] * __wip_d[#il]; __wip_x[#il] = __wip_t; }),
+                );
+            }
+            for i in 0..n {
+                let il = u(i);
+                for &j in &fill[i] {
+                    let jl = u(j);
+                    solve.extend(quote!({ let __wip_t = __wip_x[#il] - __wip_a[(#il, #jl)] * __wip_x[#jl]; __wip_x[#il] = __wip_t; }));
+                }
+            }
+            quote! {
+                let mut __wip_x = __wip_tau - #model::nonlinear_effects_with(__wip_k, __wip_q, __wip_qd);
+                let mut __wip_a = #model::mass_matrix_with(__wip_k, __wip_q);
+                let mut __wip_r = ::wip_runtime::__private::nalgebra::SVector::<T, #nn>::zeros();
+                let mut __wip_d = ::wip_runtime::__private::nalgebra::SVector::<T, #nn>::zeros();
+                #factor
+                #solve
+                __wip_x
+            }
+        }
         Composition::ReducedMassMatrix => {
             quote! { #s #mm __wip_s.transpose() * (__wip_m * __wip_s) }
         }
