@@ -22,6 +22,12 @@
 //! an erratum), and evaluates what is left after subtracting them: an explanation is only called
 //! confirmed when that residual is below the same tolerance.
 
+pub mod kinematics;
+pub mod numeric;
+pub mod report;
+
+pub use report::{counts, render_chapter, Counts, ModelVerdict, Row, Status, Units};
+
 use wip_runtime::nalgebra::{SMatrix, SVector, Vector3, Vector4, Vector6};
 use wip_runtime::Constrained;
 
@@ -220,6 +226,14 @@ fn compare(
     };
     let explanation = if verdict == Verdict::Agrees { "" } else { explanation };
     Line { equation, row, term, difference, explanation, residual, verdict }
+}
+
+/// The whole chapter's report (see [`report`]): every numbered equation, remark and property of
+/// Chapter 3, section by section, on `count` seeded samples per check.
+pub fn chapter(count: usize) -> Vec<Row> {
+    let mut rows = kinematics::rows(count);
+    rows.shrink_to_fit();
+    rows
 }
 
 /// Builds the report on `count` seeded samples.
