@@ -362,8 +362,11 @@ fn verify(samples: usize) -> Result<ExitCode, CliError> {
     if samples == 0 {
         return Err(CliError::input("--samples must be at least 1"));
     }
+    let rows = crate::verify::chapter(40);
+    let mut out = crate::verify::render_chapter(&rows);
+    out.push('\n');
     let lines = crate::verify::chapter_report(200);
-    let mut out = crate::verify::render(&lines);
+    out.push_str(&crate::verify::render(&lines));
     let _ = writeln!(
         out,
         "\nGenerated dynamics against the numerical reference (CRBA for M, RNEA for C q̇ + G), \
@@ -401,7 +404,8 @@ fn verify(samples: usize) -> Result<ExitCode, CliError> {
         );
     }
     let unexplained =
-        lines.iter().filter(|l| l.verdict == crate::verify::Verdict::Unexplained).count();
+        lines.iter().filter(|l| l.verdict == crate::verify::Verdict::Unexplained).count()
+            + crate::verify::counts(&rows).unexplained;
     let _ = writeln!(
         out,
         "\n{}",

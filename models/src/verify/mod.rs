@@ -24,6 +24,7 @@
 
 pub mod kinematics;
 pub mod numeric;
+pub mod planar;
 pub mod report;
 
 pub use report::{counts, render_chapter, Counts, ModelVerdict, Row, Status, Units};
@@ -231,8 +232,9 @@ fn compare(
 /// The whole chapter's report (see [`report`]): every numbered equation, remark and property of
 /// Chapter 3, section by section, on `count` seeded samples per check.
 pub fn chapter(count: usize) -> Vec<Row> {
+    let lines = chapter_report(count);
     let mut rows = kinematics::rows(count);
-    rows.shrink_to_fit();
+    rows.extend(planar::rows(count, &lines));
     rows
 }
 

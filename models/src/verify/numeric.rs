@@ -33,14 +33,15 @@ impl Rng {
     }
 }
 
-/// `|a − b| / max(|a|, |b|, 1e-6)`.
+/// `|a − b| / max(|a|, |b|, 1e-3)`: the floor keeps rounding in a quantity that should be zero
+/// (≈ 1e-10 after a central difference) from counting as a difference.
 pub fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / a.abs().max(b.abs()).max(1e-6)
+    (a - b).abs() / a.abs().max(b.abs()).max(1e-3)
 }
 
-/// `max|a − b| / max(max|a|, max|b|, 1e-6)` over the entries.
+/// `max|a − b| / max(max|a|, max|b|, 1e-3)` over the entries.
 pub fn rel_all<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>, b: &SMatrix<f64, R, C>) -> f64 {
-    let scale = a.amax().max(b.amax()).max(1e-6);
+    let scale = a.amax().max(b.amax()).max(1e-3);
     (a - b).amax() / scale
 }
 
