@@ -23,6 +23,7 @@
 //! confirmed when that residual is below the same tolerance.
 
 pub mod kinematics;
+pub mod newton_euler;
 pub mod numeric;
 pub mod planar;
 pub mod report;
@@ -235,6 +236,7 @@ pub fn chapter(count: usize) -> Vec<Row> {
     let lines = chapter_report(count);
     let mut rows = kinematics::rows(count);
     rows.extend(planar::rows(count, &lines));
+    rows.extend(newton_euler::rows(count, &lines));
     rows
 }
 
@@ -297,7 +299,7 @@ pub fn chapter_report(count: usize) -> Vec<Line> {
         let inertia_expl: &'static str = match eq {
             "3.79, d = half track" => "ΔI(α) ω̇ with ΔI = (m l² + I_xx − I_zz) sin²α − 2 I_xz sin α cos α: the pendulum's yaw inertia depends on its tilt; the chapter's I_p is constant",
             "3.79, d = full track" => "ΔI(α) ω̇ as above, and the wheels' yaw inertia is 2(M_w + I_w/r²)(d/2)², a quarter of 2(M_w + I_w/r²)d²: with wheels at ±d/2 (eqs. 3.3–3.5) eq. 3.79's d must be half the track",
-            _ => "ΔI(α) ω̇ as above, and the wheels' part: eq. 3.97 counts d²(M_w + I_w/r²) once, from one wheel's eqs. 3.94–3.96; two wheels at ±d/2 give twice that (erratum in the step from 3.96 to 3.97)",
+            _ => "ΔI(α) ω̇ as above, and the wheels' part: eq. 3.97 counts d²(M_w + I_w/r²) once; two wheels at ±d/2 give twice that (the algebra from 3.96 to 3.97 is right: 3.89's moment arm d and 3.91's d are different lengths, see the Sect. 3.4 rows)",
         };
         lines.push(compare(
             eq,
