@@ -26,6 +26,7 @@ pub mod kinematics;
 pub mod newton_euler;
 pub mod numeric;
 pub mod planar;
+pub mod properties;
 pub mod report;
 
 pub use report::{counts, render_chapter, Counts, ModelVerdict, Row, Status, Units};
@@ -235,6 +236,7 @@ fn compare(
 pub fn chapter(count: usize) -> Vec<Row> {
     let lines = chapter_report(count);
     let mut rows = kinematics::rows(count);
+    rows.extend(properties::rows(count));
     rows.extend(planar::rows(count, &lines));
     rows.extend(newton_euler::rows(count, &lines));
     rows

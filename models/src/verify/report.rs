@@ -196,14 +196,15 @@ impl Row {
         finding: impl Into<String>,
     ) -> Row {
         let all_hold = models.iter().all(|m| m.verdict == Verdict::Holds);
-        let worst = models.iter().map(|m| m.measure).fold(0.0, f64::max);
         Row {
             section: "3.3.5",
             item,
             claim,
             against,
             status: if all_hold { Status::Agrees } else { Status::Differs },
-            difference: worst,
+            // The per-model measures are not all relative differences (bounds, ratios): they
+            // are printed per model, not as the row's difference.
+            difference: f64::NAN,
             residual: f64::NAN,
             tolerance,
             units: Units::NotTested,
@@ -284,6 +285,8 @@ pub fn render_chapter(rows: &[Row]) -> String {
                 let _ = write!(out, "  [vs {}", r.against);
                 if r.difference.is_finite() {
                     let _ = write!(out, "; diff {:.1e}, tol {:.0e}", r.difference, r.tolerance);
+                } else if r.tolerance.is_finite() {
+                    let _ = write!(out, "; tol {:.0e}", r.tolerance);
                 }
                 if r.residual.is_finite() {
                     let _ = write!(out, "; corrected {:.1e}", r.residual);
