@@ -23,6 +23,7 @@
 //! confirmed when that residual is below the same tolerance.
 
 pub mod kinematics;
+pub mod lagrange;
 pub mod newton_euler;
 pub mod numeric;
 pub mod planar;
@@ -236,6 +237,7 @@ fn compare(
 pub fn chapter(count: usize) -> Vec<Row> {
     let lines = chapter_report(count);
     let mut rows = kinematics::rows(count);
+    rows.extend(lagrange::rows(count));
     rows.extend(properties::rows(count));
     rows.extend(planar::rows(count, &lines));
     rows.extend(newton_euler::rows(count, &lines));

@@ -175,6 +175,26 @@ fn quantities(count: usize) -> Vec<Q> {
         .collect()
 }
 
+/// Eq. 3.30 for the rolling wheels: the generated constraint force `Q_c = M q̈ + C q̇ + G − B u`
+/// does no work along any admissible velocity, `Sᵀ Q_c = 0` (relative to |Q_c|).
+pub fn constraint_force_work(count: usize) -> f64 {
+    let mut rng = Rng::new(0x5eed_0330);
+    samples(count, 0x5eed_3300)
+        .iter()
+        .map(|s| {
+            let p = &s.p;
+            let u = rng.vector::<4>(-2.0, 2.0);
+            let rhs = p.reduced_input_matrix(&s.q) * u - p.reduced_coriolis_vector(&s.q, &s.nu) - p.reduced_gravity(&s.q);
+            let nud: Vector3<f64> = p.reduced_mass_matrix(&s.q).cholesky().expect("M̄ > 0").solve(&rhs);
+            let sm = p.null_space_basis(&s.q);
+            let qd = sm * s.nu;
+            let qdd = sm * nud + p.null_space_basis_rate(&s.q, &qd) * s.nu;
+            let qc = p.mass_matrix(&s.q) * qdd + p.coriolis_vector(&s.q, &qd) + p.gravity(&s.q) - p.input_matrix(&s.q) * u;
+            (sm.transpose() * qc).amax() / qc.amax().max(1e-3)
+        })
+        .fold(0.0, f64::max)
+}
+
 /// An equation as terms summing to zero.
 type Terms = fn(&Q) -> Vec<f64>;
 
