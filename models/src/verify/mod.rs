@@ -29,6 +29,8 @@ pub mod numeric;
 pub mod planar;
 pub mod properties;
 pub mod report;
+#[cfg(test)]
+mod tests;
 
 pub use report::{counts, render_chapter, Counts, ModelVerdict, Row, Status, Units};
 
