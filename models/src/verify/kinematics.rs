@@ -83,9 +83,21 @@ fn velocity_map(s: &Sample) -> SMatrix<f64, 5, 2> {
 fn a_3_5(r: f64, d: f64, theta: f64) -> SMatrix<f64, 3, 5> {
     let (s, c) = theta.sin_cos();
     SMatrix::<f64, 3, 5>::from_row_slice(&[
-        -s, c, 0.0, 0.0, 0.0, //
-        c, s, d / 2.0, -r, 0.0, //
-        c, s, -d / 2.0, 0.0, -r,
+        -s,
+        c,
+        0.0,
+        0.0,
+        0.0, //
+        c,
+        s,
+        d / 2.0,
+        -r,
+        0.0, //
+        c,
+        s,
+        -d / 2.0,
+        0.0,
+        -r,
     ])
 }
 
@@ -119,7 +131,18 @@ fn wheel_rates_corrected(r: f64, d: f64, vw: &Vector2<f64>) -> Vector2<f64> {
 /// Eq. 3.21 as printed (rows x, y, θ, φ_r, φ_l per unit v, ω); rows 1–3 are eq. 3.22.
 fn map_3_21(r: f64, d: f64, theta: f64) -> SMatrix<f64, 5, 2> {
     let (s, c) = theta.sin_cos();
-    SMatrix::<f64, 5, 2>::from_row_slice(&[c, 0.0, s, 0.0, 0.0, 1.0, 1.0 / r, 1.0 / d, 1.0 / r, -1.0 / d])
+    SMatrix::<f64, 5, 2>::from_row_slice(&[
+        c,
+        0.0,
+        s,
+        0.0,
+        0.0,
+        1.0,
+        1.0 / r,
+        1.0 / d,
+        1.0 / r,
+        -1.0 / d,
+    ])
 }
 
 /// Eq. 3.21 corrected: rows 4–5 with `d/(2r)`.
@@ -158,7 +181,10 @@ fn rows_against_null_space<const K: usize>(
 
 /// The unit test of constraint rows: `A q̇` for a rate vector that violates the constraints
 /// (lengths and speeds × λ), converted back to m/s.
-fn rows_units<const K: usize>(s: &Sample, rows: impl Fn(f64, f64, f64) -> SMatrix<f64, K, 5>) -> Units {
+fn rows_units<const K: usize>(
+    s: &Sample,
+    rows: impl Fn(f64, f64, f64) -> SMatrix<f64, K, 5>,
+) -> Units {
     let theta = s.q[2];
     units(|l| {
         let mut qd = s.qd_free;
@@ -197,10 +223,20 @@ pub fn rows(count: usize) -> Vec<Row> {
         SMatrix::<f64, 1, 5>::from_fn(|_, j| a_3_5(s.full.r, s.full.d, s.q[2])[(0, j)])
     });
     rows.push(
-        Row::compared(SECTION, "3.2", "ẏ cos θ − ẋ sin θ = 0 (no lateral slip)", against_a, EXACT, d32, d32, "", "")
-            .with_units(rows_units(&samples[0], |r, d, t| {
-                SMatrix::<f64, 1, 5>::from_fn(|_, j| a_3_5(r, d, t)[(0, j)])
-            })),
+        Row::compared(
+            SECTION,
+            "3.2",
+            "ẏ cos θ − ẋ sin θ = 0 (no lateral slip)",
+            against_a,
+            EXACT,
+            d32,
+            d32,
+            "",
+            "",
+        )
+        .with_units(rows_units(&samples[0], |r, d, t| {
+            SMatrix::<f64, 1, 5>::from_fn(|_, j| a_3_5(r, d, t)[(0, j)])
+        })),
     );
     for (item, row, claim) in [
         ("3.3", 1, "ẋ cos θ + ẏ sin θ + (d/2) θ̇ = r θ̇_r (right wheel rolls)"),
@@ -312,8 +348,8 @@ pub fn rows(count: usize) -> Vec<Row> {
         };
         let s0 = &samples[0];
         rows.push(
-            Row::compared(SECTION, item, claim, against_a, EXACT, diff, diff, finding, "").with_units(units(
-                |l| {
+            Row::compared(SECTION, item, claim, against_a, EXACT, diff, diff, finding, "")
+                .with_units(units(|l| {
                     // S per unit wheel rate: rows x, y in m per rad.
                     let mut m = s_3_8(s0.full.r * l, s0.full.d * l, s0.q[2]);
                     for j in 0..2 {
@@ -321,8 +357,7 @@ pub fn rows(count: usize) -> Vec<Row> {
                         m[(1, j)] /= l;
                     }
                     m
-                },
-            )),
+                })),
         );
     }
     rows.push(Row::definition(SECTION, "3.9", "Δ = span{s_1, s_2}"));
@@ -355,7 +390,9 @@ pub fn rows(count: usize) -> Vec<Row> {
         let (r, d) = (s.full.r, s.full.d);
         let p = &s.platform;
         let q = platform_q(&s.q);
-        let col = |j: usize| move |q: &SVector<f64, 5>| -> SVector<f64, 5> { p.null_space_basis(q).column(j).into() };
+        let col = |j: usize| {
+            move |q: &SVector<f64, 5>| -> SVector<f64, 5> { p.null_space_basis(q).column(j).into() }
+        };
         let s1 = col(0);
         let s2 = col(1);
         // s_3 with the first derivatives exact, from Ṡ(q, u) = Σ_j ∂S/∂q_j u_j.
@@ -368,13 +405,24 @@ pub fn rows(count: usize) -> Vec<Row> {
         let chapter_s3 = SVector::<f64, 5>::new(-r * r / d * sn, r * r / d * cs, 0.0, 0.0, 0.0);
         d310 = d310.max(rel_all(&s3(&q), &chapter_s3));
         let s4 = bracket(&s1, &s3, &q);
-        let chapter_s4 = SVector::<f64, 5>::new(-r.powi(3) / (d * d) * cs, -r.powi(3) / (d * d) * sn, 0.0, 0.0, 0.0);
+        let chapter_s4 = SVector::<f64, 5>::new(
+            -r.powi(3) / (d * d) * cs,
+            -r.powi(3) / (d * d) * sn,
+            0.0,
+            0.0,
+            0.0,
+        );
         d311 = d311.max(rel_all(&s4, &chapter_s4));
         let span = SMatrix::<f64, 5, 4>::from_columns(&[s1(&q), s2(&q), s3(&q), s4]);
         let sv = span.singular_values();
         rank4 = rank4.min(sv.min() / sv.max());
         let s4f = |q: &SVector<f64, 5>| bracket(&s1, &s3, q);
-        for v in [bracket(&s1, &s4f, &q), bracket(&s2, &s3, &q), bracket(&s2, &s4f, &q), bracket(&s3, &s4f, &q)] {
+        for v in [
+            bracket(&s1, &s4f, &q),
+            bracket(&s2, &s3, &q),
+            bracket(&s2, &s4f, &q),
+            bracket(&s3, &s4f, &q),
+        ] {
             // Distance of the bracket from span{s_1..s_4}, relative to its size (zero brackets count as in).
             let svd = span.svd(true, false);
             let u = svd.u.expect("u requested");
@@ -430,13 +478,26 @@ pub fn rows(count: usize) -> Vec<Row> {
     ));
 
     // 3.13–3.18: the holonomic and the two remaining nonholonomic constraints.
-    let row313 = |r: f64, d: f64, _t: f64| SMatrix::<f64, 1, 5>::from_row_slice(&[0.0, 0.0, d, -r, r]);
+    let row313 =
+        |r: f64, d: f64, _t: f64| SMatrix::<f64, 1, 5>::from_row_slice(&[0.0, 0.0, d, -r, r]);
     let d313 = rows_against_null_space(&samples, |s| row313(s.full.r, s.full.d, 0.0));
     rows.push(
-        Row::compared(SECTION, "3.13", "d θ̇ = r (θ̇_r − θ̇_l), from 3.4 − 3.3", against_a, EXACT, d313, d313, "", "")
-            .with_units(rows_units(&samples[0], row313)),
+        Row::compared(
+            SECTION,
+            "3.13",
+            "d θ̇ = r (θ̇_r − θ̇_l), from 3.4 − 3.3",
+            against_a,
+            EXACT,
+            d313,
+            d313,
+            "",
+            "",
+        )
+        .with_units(rows_units(&samples[0], row313)),
     );
-    let row314 = |r: f64, d: f64, _t: f64| SMatrix::<f64, 1, 5>::from_row_slice(&[0.0, 0.0, 1.0, -r / d, r / d]);
+    let row314 = |r: f64, d: f64, _t: f64| {
+        SMatrix::<f64, 1, 5>::from_row_slice(&[0.0, 0.0, 1.0, -r / d, r / d])
+    };
     let d314 = rows_against_null_space(&samples, |s| row314(s.full.r, s.full.d, 0.0));
     rows.push(Row::compared(
         SECTION,
@@ -456,8 +517,18 @@ pub fn rows(count: usize) -> Vec<Row> {
     };
     let d315 = rows_against_null_space(&samples, |s| row315(0.0, 0.0, s.q[2]));
     rows.push(
-        Row::compared(SECTION, "3.15", "ẋ_o sin θ − ẏ_o cos θ = 0 (= −(3.2))", against_a, EXACT, d315, d315, "", "")
-            .with_units(rows_units(&samples[0], row315)),
+        Row::compared(
+            SECTION,
+            "3.15",
+            "ẋ_o sin θ − ẏ_o cos θ = 0 (= −(3.2))",
+            against_a,
+            EXACT,
+            d315,
+            d315,
+            "",
+            "",
+        )
+        .with_units(rows_units(&samples[0], row315)),
     );
     let row316 = |r: f64, _d: f64, t: f64| {
         let (s, c) = f64::sin_cos(t);
@@ -502,7 +573,8 @@ pub fn rows(count: usize) -> Vec<Row> {
         .iter()
         .map(|s| {
             let vm = velocity_map(s);
-            let generated = Vector2::new(vm.row(3).dot(&s.vw.transpose()), vm.row(4).dot(&s.vw.transpose()));
+            let generated =
+                Vector2::new(vm.row(3).dot(&s.vw.transpose()), vm.row(4).dot(&s.vw.transpose()));
             rel_all(&generated, &wheel_rates_3_20(s.full.r, s.full.d, &s.vw))
         })
         .fold(0.0, f64::max);
@@ -510,13 +582,18 @@ pub fn rows(count: usize) -> Vec<Row> {
         .iter()
         .map(|s| {
             let vm = velocity_map(s);
-            let generated = Vector2::new(vm.row(3).dot(&s.vw.transpose()), vm.row(4).dot(&s.vw.transpose()));
+            let generated =
+                Vector2::new(vm.row(3).dot(&s.vw.transpose()), vm.row(4).dot(&s.vw.transpose()));
             rel_all(&generated, &wheel_rates_corrected(s.full.r, s.full.d, &s.vw))
         })
         .fold(0.0, f64::max);
     let s0 = &samples[0];
-    let u320 = units(|l| wheel_rates_3_20(s0.full.r * l, s0.full.d * l, &Vector2::new(s0.vw[0] * l, s0.vw[1])));
-    let u320c = units(|l| wheel_rates_corrected(s0.full.r * l, s0.full.d * l, &Vector2::new(s0.vw[0] * l, s0.vw[1])));
+    let u320 = units(|l| {
+        wheel_rates_3_20(s0.full.r * l, s0.full.d * l, &Vector2::new(s0.vw[0] * l, s0.vw[1]))
+    });
+    let u320c = units(|l| {
+        wheel_rates_corrected(s0.full.r * l, s0.full.d * l, &Vector2::new(s0.vw[0] * l, s0.vw[1]))
+    });
     rows.push(
         Row::compared(
             SECTION,
@@ -617,7 +694,10 @@ mod tests {
             let chapter = wheel_rates_3_20(r, d, &Vector2::new(0.0, 1.0))[0];
             assert!(rel(chapter / generated, 2.0 * r / (d * d)) < 1e-12, "{chapter} / {generated}");
             // Its v column is right.
-            assert!(rel(wheel_rates_3_20(r, d, &Vector2::new(1.0, 0.0))[0], velocity_map(&s)[(3, 0)]) < 1e-12);
+            assert!(
+                rel(wheel_rates_3_20(r, d, &Vector2::new(1.0, 0.0))[0], velocity_map(&s)[(3, 0)])
+                    < 1e-12
+            );
         }
     }
 

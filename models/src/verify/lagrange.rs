@@ -92,7 +92,9 @@ fn evaluate<M: Model<N>, const N: usize>(model: &M, count: usize, seed: u64) -> 
         reference::forward_kinematics(model, ws, q);
         (0..links).map(|i| ws.link_transform(i)).collect()
     };
-    let crba = |ws: &mut ReferenceWorkspace<f64, N>, q: &SVector<f64, N>| reference::mass_matrix(model, ws, q);
+    let crba = |ws: &mut ReferenceWorkspace<f64, N>, q: &SVector<f64, N>| {
+        reference::mass_matrix(model, ws, q)
+    };
     for _ in 0..count {
         let q: SVector<f64, N> = rng.vector(-3.0, 3.0);
         let qd: SVector<f64, N> = rng.vector(-2.0, 2.0);
@@ -138,7 +140,9 @@ fn evaluate<M: Model<N>, const N: usize>(model: &M, count: usize, seed: u64) -> 
         let g_ref = reference::gravity_torque(model, &mut ws, &q);
         let tau_gen = m_gen * qdd + model.nonlinear_effects(&q, &qd);
         w.lagrange = w.lagrange.max(rel_all(&tau_gen, &tau_ref));
-        w.inertial = w.inertial.max(rel_all(&(m_gen * qdd + model.coriolis_vector(&q, &qd)), &(tau_ref - g_ref)));
+        w.inertial = w
+            .inertial
+            .max(rel_all(&(m_gen * qdd + model.coriolis_vector(&q, &qd)), &(tau_ref - g_ref)));
         // 3.51: ∂K/∂q̇ from the reference K (quadratic in q̇: a unit step is exact).
         let dk_dqd = SVector::<f64, N>::from_fn(|k, _| {
             let e = unit::<N>(k);
@@ -168,10 +172,12 @@ fn evaluate<M: Model<N>, const N: usize>(model: &M, count: usize, seed: u64) -> 
         // 3.54: ∂K/∂q_k against ½ q̇ᵀ ∂_k M q̇.
         let dk_dq = SVector::<f64, N>::from_fn(|k, _| {
             let e = unit::<N>(k) * STEP;
-            (reference::kinetic_energy(model, &mut ws, &(q + e), &qd) - reference::kinetic_energy(model, &mut ws, &(q - e), &qd))
+            (reference::kinetic_energy(model, &mut ws, &(q + e), &qd)
+                - reference::kinetic_energy(model, &mut ws, &(q - e), &qd))
                 / (2.0 * STEP)
         });
-        let half_form = SVector::<f64, N>::from_fn(|k, _| 0.5 * (qd.transpose() * dm[k] * qd)[(0, 0)]);
+        let half_form =
+            SVector::<f64, N>::from_fn(|k, _| 0.5 * (qd.transpose() * dm[k] * qd)[(0, 0)]);
         w.k_gradient = w.k_gradient.max(rel_all(&dk_dq, &half_form));
         // 3.55: Σ_ij ∂m_kj/∂q_i q̇_i q̇_j = ½ Σ_ij [∂m_kj/∂q_i q̇_i q̇_j + ∂m_ki/∂q_i q̇_j q̇_i] as printed
         // (the corrected second term has ∂m_ki/∂q_j).
@@ -182,15 +188,18 @@ fn evaluate<M: Model<N>, const N: usize>(model: &M, count: usize, seed: u64) -> 
             for i in 0..N {
                 for j in 0..N {
                     lhs[k] += dm[i][(k, j)] * qd[i] * qd[j];
-                    printed[k] += 0.5 * (dm[i][(k, j)] * qd[i] * qd[j] + dm[i][(k, i)] * qd[j] * qd[i]);
-                    corrected[k] += 0.5 * (dm[i][(k, j)] * qd[i] * qd[j] + dm[j][(k, i)] * qd[j] * qd[i]);
+                    printed[k] +=
+                        0.5 * (dm[i][(k, j)] * qd[i] * qd[j] + dm[i][(k, i)] * qd[j] * qd[i]);
+                    corrected[k] +=
+                        0.5 * (dm[i][(k, j)] * qd[i] * qd[j] + dm[j][(k, i)] * qd[j] * qd[i]);
                 }
             }
         }
         w.symmetrize_printed = w.symmetrize_printed.max(rel_all(&lhs, &printed));
         w.symmetrize_corrected = w.symmetrize_corrected.max(rel_all(&lhs, &corrected));
         // 3.57: c_ijk = ½ (∂_i m_kj + ∂_j m_ki − ∂_k m_ij); 3.56/3.58 with g_k = ∂P/∂q_k; 3.60.
-        let c = |i: usize, j: usize, k: usize| 0.5 * (dm[i][(k, j)] + dm[j][(k, i)] - dm[k][(i, j)]);
+        let c =
+            |i: usize, j: usize, k: usize| 0.5 * (dm[i][(k, j)] + dm[j][(k, i)] - dm[k][(i, j)]);
         let mut cqd = SVector::<f64, N>::zeros();
         let mut cmat = SMatrix::<f64, N, N>::zeros();
         for k in 0..N {
@@ -203,11 +212,14 @@ fn evaluate<M: Model<N>, const N: usize>(model: &M, count: usize, seed: u64) -> 
         }
         let grad_p = SVector::<f64, N>::from_fn(|k, _| {
             let e = unit::<N>(k) * STEP;
-            (reference::potential_energy(model, &mut ws, &(q + e)) - reference::potential_energy(model, &mut ws, &(q - e)))
+            (reference::potential_energy(model, &mut ws, &(q + e))
+                - reference::potential_energy(model, &mut ws, &(q - e)))
                 / (2.0 * STEP)
         });
-        w.christoffel_form = w.christoffel_form.max(rel_all(&(m_gen * qdd + cqd + grad_p), &tau_ref));
-        w.christoffel_vector = w.christoffel_vector.max(rel_all(&cqd, &model.coriolis_vector(&q, &qd)));
+        w.christoffel_form =
+            w.christoffel_form.max(rel_all(&(m_gen * qdd + cqd + grad_p), &tau_ref));
+        w.christoffel_vector =
+            w.christoffel_vector.max(rel_all(&cqd, &model.coriolis_vector(&q, &qd)));
         w.coriolis_matrix = w.coriolis_matrix.max(rel_all(&cmat, &model.coriolis_matrix(&q, &qd)));
     }
     w
@@ -226,7 +238,11 @@ fn pseudo_inertia_formula(seed: u64) -> f64 {
         let mut mass = 0.0;
         for _ in 0..20 {
             let m = rng.uniform(0.1, 2.0);
-            let p = Vector3::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0));
+            let p = Vector3::new(
+                rng.uniform(-1.0, 1.0),
+                rng.uniform(-1.0, 1.0),
+                rng.uniform(-1.0, 1.0),
+            );
             let r = Vector4::new(p[0], p[1], p[2], 1.0);
             direct += r * r.transpose() * m;
             second += p * p.transpose() * m;
@@ -267,7 +283,8 @@ fn pseudo_inertia_printed_zz(seed: u64) -> (f64, f64) {
         let (mut xx, mut yy, mut zz) = (0.0, 0.0, 0.0);
         for _ in 0..20 {
             let m = rng.uniform(0.1, 2.0);
-            let (x, y, z) = (rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0));
+            let (x, y, z) =
+                (rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0));
             xx += m * x * x;
             yy += m * y * y;
             zz += m * z * z;
@@ -291,12 +308,19 @@ pub fn rows(count: usize) -> Vec<Row> {
     let def = |item, claim| Row::definition(GENERAL, item, claim);
     let nc = |item, claim, reason: &str| Row::not_checkable(GENERAL, item, claim, reason);
     rows.push(def("3.23", "f_i(r_1 … r_l) = 0: holonomic constraints"));
-    rows.push(def("3.24", "r_i = r_i(q): coordinates of the particles in n generalized coordinates"));
+    rows.push(def(
+        "3.24",
+        "r_i = r_i(q): coordinates of the particles in n generalized coordinates",
+    ));
     rows.push(nc("3.25", "d/dt f_i = Σ ∂f_i/∂r_j dr_j/dt = 0", "the chain rule, no model quantity (the first term is printed with a stray q: \"q∂f_i/∂r_1\")"));
     rows.push(def("3.26", "ω_1 dr_1 + … + ω_k dr_k = 0 is nonholonomic if not integrable (the arguments of ω_k should run to r_l)"));
     rows.push(def("3.27", "virtual displacements Δr consistent with the constraints"));
     rows.push(def("3.28", "δr_i = Σ_j ∂r_i/∂q_j δq_j"));
-    rows.push(nc("3.29", "Σ F_iᵀ δr_i = 0 in equilibrium", "a principle (virtual work), stated for particles in equilibrium; no model quantity"));
+    rows.push(nc(
+        "3.29",
+        "Σ F_iᵀ δr_i = 0 in equilibrium",
+        "a principle (virtual work), stated for particles in equilibrium; no model quantity",
+    ));
     let work = super::newton_euler::constraint_force_work(n);
     rows.push(Row::compared(
         GENERAL,
@@ -310,13 +334,29 @@ pub fn rows(count: usize) -> Vec<Row> {
         "",
     ));
     rows.push(nc("3.31", "Σ f_ieᵀ δr_i = 0", "the principle of virtual work; the text says \"substituting Eq. (3.31) into (3.30)\" for (3.30) into (3.29)"));
-    rows.push(nc("3.32", "Σ f_ieᵀ δr_i − Σ ṗ_i δr_i = 0 (d'Alembert)", "a principle; checked in its Lagrangian form through 3.39 and 3.42"));
+    rows.push(nc(
+        "3.32",
+        "Σ f_ieᵀ δr_i − Σ ṗ_i δr_i = 0 (d'Alembert)",
+        "a principle; checked in its Lagrangian form through 3.39 and 3.42",
+    ));
     rows.push(def("3.33", "ψ_j = Σ_i f_ieᵀ ∂r_i/∂q_j: the generalized force (printed with Σ_{i=1}^{k} and ∂q_i for Σ_{i=1}^{l} and ∂q_j)"));
     rows.push(def("3.34", "η_j = Σ_i m_i r̈_iᵀ ∂r_i/∂q_j (same index slips as 3.33)"));
-    rows.push(nc("3.35", "∂v_i/∂q̇_j = ∂r_i/∂q_j", "an identity of calculus (true), no model quantity"));
-    rows.push(nc("3.36", "v_i = Σ_j ∂r_i/∂q_j q̇_j", "an identity (true; printed with Σ_{i=1}^{n} for Σ_{j=1}^{n})"));
+    rows.push(nc(
+        "3.35",
+        "∂v_i/∂q̇_j = ∂r_i/∂q_j",
+        "an identity of calculus (true), no model quantity",
+    ));
+    rows.push(nc(
+        "3.36",
+        "v_i = Σ_j ∂r_i/∂q_j q̇_j",
+        "an identity (true; printed with Σ_{i=1}^{n} for Σ_{j=1}^{n})",
+    ));
     rows.push(nc("3.37", "d/dt ∂r_i/∂q_j = ∂v_i/∂q_j", "an identity of calculus (true)"));
-    rows.push(nc("3.38", "η_j = Σ (d/dt[m_i v_iᵀ ∂v_i/∂q̇_j] − m_i v_iᵀ ∂v_i/∂q_j)", "an intermediate identity, checked through its result 3.39"));
+    rows.push(nc(
+        "3.38",
+        "η_j = Σ (d/dt[m_i v_iᵀ ∂v_i/∂q̇_j] − m_i v_iᵀ ∂v_i/∂q_j)",
+        "an intermediate identity, checked through its result 3.39",
+    ));
     rows.push(Row::compared(
         GENERAL,
         "3.39",
@@ -328,7 +368,11 @@ pub fn rows(count: usize) -> Vec<Row> {
         format!("on {models}"),
         "",
     ));
-    rows.push(nc("3.40", "[d/dt ∂K/∂q̇ − ∂K/∂q − ψ]ᵀ δq = 0", "an intermediate step (3.32 with 3.33, 3.34, 3.39), checked through 3.42"));
+    rows.push(nc(
+        "3.40",
+        "[d/dt ∂K/∂q̇ − ∂K/∂q − ψ]ᵀ δq = 0",
+        "an intermediate step (3.32 with 3.33, 3.34, 3.39), checked through 3.42",
+    ));
     rows.push(Row::compared(
         GENERAL,
         "3.41",
@@ -351,11 +395,24 @@ pub fn rows(count: usize) -> Vec<Row> {
         format!("on {models}"),
         "",
     ));
-    rows.push(nc("Remark 3.2", "the Lagrangian of given equations of motion is not unique", "a remark with nothing to evaluate"));
-    rows.push(nc("Remark 3.3", "F is the gradient of P, F = −∂P(r)/∂q, iff …", "a remark, and garbled: the condition is not stated, and P(r) is differentiated by q"));
+    rows.push(nc(
+        "Remark 3.2",
+        "the Lagrangian of given equations of motion is not unique",
+        "a remark with nothing to evaluate",
+    ));
+    rows.push(nc(
+        "Remark 3.3",
+        "F is the gradient of P, F = −∂P(r)/∂q, iff …",
+        "a remark, and garbled: the condition is not stated, and P(r) is differentiated by q",
+    ));
 
     // 3.3.2–3.3.4.
-    rows.push(Row::not_checkable(ENERGY, "3.43", "dK_i = ½ trace[Σ_j Σ_k ∂T_i/∂q_j (r rᵀ dm) ∂T_iᵀ/∂q_k q̇_j q̇_k]", "a mass element's energy; checked integrated, as 3.45"));
+    rows.push(Row::not_checkable(
+        ENERGY,
+        "3.43",
+        "dK_i = ½ trace[Σ_j Σ_k ∂T_i/∂q_j (r rᵀ dm) ∂T_iᵀ/∂q_k q̇_j q̇_k]",
+        "a mass element's energy; checked integrated, as 3.45",
+    ));
     rows.push(Row::definition(ENERGY, "3.44", "J_i = ∫ r_i r_iᵀ dm, the 4 × 4 pseudo-inertia"));
     rows.push(Row::compared(
         ENERGY,

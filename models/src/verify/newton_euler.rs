@@ -124,16 +124,24 @@ fn quantities(count: usize) -> Vec<Q> {
         .into_iter()
         .map(|s| {
             let p: &FullWip = &s.p;
-            let u = Vector4::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0));
+            let u = Vector4::new(
+                rng.uniform(-1.0, 1.0),
+                rng.uniform(-1.0, 1.0),
+                rng.uniform(-5.0, 5.0),
+                rng.uniform(-5.0, 5.0),
+            );
             let q = s.q;
             let nu = s.nu;
             let mbar = p.reduced_mass_matrix(&q);
-            let rhs = p.reduced_input_matrix(&q) * u - p.reduced_coriolis_vector(&q, &nu) - p.reduced_gravity(&q);
+            let rhs = p.reduced_input_matrix(&q) * u
+                - p.reduced_coriolis_vector(&q, &nu)
+                - p.reduced_gravity(&q);
             let nud: Vector3<f64> = mbar.cholesky().expect("M̄ is positive definite").solve(&rhs);
             let sm = p.null_space_basis(&q);
             let qd = sm * nu;
             let qdd = sm * nud + p.null_space_basis_rate(&q, &qd) * nu;
-            let qc = p.mass_matrix(&q) * qdd + p.coriolis_vector(&q, &qd) + p.gravity(&q) - p.input_matrix(&q) * u;
+            let qc = p.mass_matrix(&q) * qdd + p.coriolis_vector(&q, &qd) + p.gravity(&q)
+                - p.input_matrix(&q) * u;
             let (h_r, h_l) = (-qc[4] / p.r, -qc[5] / p.r);
             let (alpha, v, w, ad) = (q[3], nu[0], nu[1], nu[2]);
             let (vd, wd, add) = (nud[0], nud[1], nud[2]);
@@ -184,12 +192,16 @@ pub fn constraint_force_work(count: usize) -> f64 {
         .map(|s| {
             let p = &s.p;
             let u = rng.vector::<4>(-2.0, 2.0);
-            let rhs = p.reduced_input_matrix(&s.q) * u - p.reduced_coriolis_vector(&s.q, &s.nu) - p.reduced_gravity(&s.q);
-            let nud: Vector3<f64> = p.reduced_mass_matrix(&s.q).cholesky().expect("M̄ > 0").solve(&rhs);
+            let rhs = p.reduced_input_matrix(&s.q) * u
+                - p.reduced_coriolis_vector(&s.q, &s.nu)
+                - p.reduced_gravity(&s.q);
+            let nud: Vector3<f64> =
+                p.reduced_mass_matrix(&s.q).cholesky().expect("M̄ > 0").solve(&rhs);
             let sm = p.null_space_basis(&s.q);
             let qd = sm * s.nu;
             let qdd = sm * nud + p.null_space_basis_rate(&s.q, &qd) * s.nu;
-            let qc = p.mass_matrix(&s.q) * qdd + p.coriolis_vector(&s.q, &qd) + p.gravity(&s.q) - p.input_matrix(&s.q) * u;
+            let qc = p.mass_matrix(&s.q) * qdd + p.coriolis_vector(&s.q, &qd) + p.gravity(&s.q)
+                - p.input_matrix(&s.q) * u;
             (sm.transpose() * qc).amax() / qc.amax().max(1e-3)
         })
         .fold(0.0, f64::max)
@@ -213,7 +225,8 @@ fn imbalance(qs: &[Q], terms: Terms) -> f64 {
 fn homogeneity(q: &Q, terms: Terms) -> Units {
     let a = terms(q);
     let b = terms(&q.scaled(1000.0));
-    let ratios: Vec<f64> = a.iter().zip(&b).filter(|(x, _)| x.abs() > 1e-12).map(|(x, y)| y / x).collect();
+    let ratios: Vec<f64> =
+        a.iter().zip(&b).filter(|(x, _)| x.abs() > 1e-12).map(|(x, y)| y / x).collect();
     let first = ratios.first().copied().unwrap_or(1.0);
     if ratios.iter().all(|r| (r - first).abs() <= 1e-9 * first.abs()) {
         Units::Consistent
@@ -459,8 +472,10 @@ pub fn rows(count: usize, lines: &[Line]) -> Vec<Row> {
         let diff = imbalance(&qs, e.chapter);
         let residual = e.corrected.map_or(diff, |c| imbalance(&qs, c));
         rows.push(
-            Row::compared(SECTION, e.item, e.claim, AGAINST, EXACT, diff, residual, e.finding, e.enters)
-                .with_units(homogeneity(&qs[0], e.chapter)),
+            Row::compared(
+                SECTION, e.item, e.claim, AGAINST, EXACT, diff, residual, e.finding, e.enters,
+            )
+            .with_units(homogeneity(&qs[0], e.chapter)),
         );
     }
     for (item, claim, reason) in [
@@ -475,7 +490,8 @@ pub fn rows(count: usize, lines: &[Line]) -> Vec<Row> {
     // The chapter's own algebra: each combination from the equations it names (as printed),
     // relative to the largest term involved.
     let combination = |q: &Q, k: usize| -> f64 {
-        let terms = |i: &str| (chain.iter().find(|c| c.item == i).expect("in the chain").chapter)(q);
+        let terms =
+            |i: &str| (chain.iter().find(|c| c.item == i).expect("in the chain").chapter)(q);
         let (target, parts): (&str, Vec<(&str, f64)>) = match k {
             0 => ("3.96", vec![("3.94", 1.0 / q.r), ("3.95", 1.0)]),
             1 => ("3.97 (d full)", vec![("3.96", q.d), ("3.89", 1.0)]),
@@ -506,7 +522,11 @@ pub fn rows(count: usize, lines: &[Line]) -> Vec<Row> {
             EXACT,
             diff,
             diff,
-            if k == 1 { "the algebra is right; the factor is made in 3.89 (see there)" } else { "" },
+            if k == 1 {
+                "the algebra is right; the factor is made in 3.89 (see there)"
+            } else {
+                ""
+            },
             "",
         ));
     }
@@ -566,8 +586,16 @@ pub fn rows(count: usize, lines: &[Line]) -> Vec<Row> {
             -q.d_l - q.d_r,
         ];
         // 3.97 times I_θ and 3.79, both with d read as half the track b.
-        let e97 = [(q.i_p + b * b * q.k()) * q.thdd(), -b / q.r * (q.tau_l - q.tau_r), -b * (q.d_l - q.d_r)];
-        let e79 = [(q.i_p + 2.0 * q.k() * b * b) * q.thdd(), -2.0 * b / q.r * (q.tau_l - q.tau_r), -2.0 * b * (q.d_l - q.d_r)];
+        let e97 = [
+            (q.i_p + b * b * q.k()) * q.thdd(),
+            -b / q.r * (q.tau_l - q.tau_r),
+            -b * (q.d_l - q.d_r),
+        ];
+        let e79 = [
+            (q.i_p + 2.0 * q.k() * b * b) * q.thdd(),
+            -2.0 * b / q.r * (q.tau_l - q.tau_r),
+            -2.0 * b * (q.d_l - q.d_r),
+        ];
         // The explanation: 3.97 with its wheel term and its inputs doubled is 3.79.
         let e97_doubled = [(q.i_p + 2.0 * b * b * q.k()) * q.thdd(), 2.0 * e97[1], 2.0 * e97[2]];
         let sum = |v: &[f64]| v.iter().sum::<f64>();
@@ -613,7 +641,9 @@ mod tests {
     fn eq_3_89s_moment_arm_is_half_the_track() {
         // Solve the true yaw balance for the arm a in a (F_l − F_r): the generated forces say d/2.
         for q in quantities(8) {
-            let lhs = (q.i_p + q.di) * q.thdd() + q.di_slope * q.ad * q.thd() + q.m * q.l * q.alpha.sin() * q.v * q.thd();
+            let lhs = (q.i_p + q.di) * q.thdd()
+                + q.di_slope * q.ad * q.thd()
+                + q.m * q.l * q.alpha.sin() * q.v * q.thd();
             let arm = lhs / (q.f_l - q.f_r);
             assert!((arm / q.d - 0.5).abs() < 1e-9, "arm / d = {}", arm / q.d);
         }
@@ -622,11 +652,18 @@ mod tests {
     #[test]
     fn eq_3_85_misses_exactly_the_centripetal_term() {
         let chain = |q: &Q| -> f64 {
-            -q.m * q.l * q.alpha.cos() * q.add + q.m * q.l * q.ad * q.ad * q.alpha.sin() - q.m * q.vd - q.f_p
+            -q.m * q.l * q.alpha.cos() * q.add + q.m * q.l * q.ad * q.ad * q.alpha.sin()
+                - q.m * q.vd
+                - q.f_p
         };
         for q in quantities(8) {
             let missing = q.m * q.l * q.alpha.sin() * q.w * q.w;
-            assert!((chain(&q) + missing).abs() < 1e-9 * missing.abs().max(1.0), "{} vs {}", chain(&q), -missing);
+            assert!(
+                (chain(&q) + missing).abs() < 1e-9 * missing.abs().max(1.0),
+                "{} vs {}",
+                chain(&q),
+                -missing
+            );
         }
     }
 
@@ -634,9 +671,11 @@ mod tests {
     fn a_wrong_hand_equation_and_a_wrong_unit_are_flagged() {
         let qs = quantities(6);
         // Eq. 3.102 with I_w / r for 2 I_w / r.
-        let wrong: Terms = |q| vec![q.i_w / q.r * q.vd, -(q.tau_l + q.tau_r), (q.h_l + q.h_r) * q.r];
+        let wrong: Terms =
+            |q| vec![q.i_w / q.r * q.vd, -(q.tau_l + q.tau_r), (q.h_l + q.h_r) * q.r];
         assert!(imbalance(&qs, wrong) > 1e-3);
-        let right: Terms = |q| vec![2.0 * q.i_w / q.r * q.vd, -(q.tau_l + q.tau_r), (q.h_l + q.h_r) * q.r];
+        let right: Terms =
+            |q| vec![2.0 * q.i_w / q.r * q.vd, -(q.tau_l + q.tau_r), (q.h_l + q.h_r) * q.r];
         assert!(imbalance(&qs, right) < EXACT);
         // A force added to a torque is inconsistent; a torque is not.
         assert_eq!(homogeneity(&qs[0], |q| vec![q.i_w * q.th_l, -q.f_l]), Units::Inconsistent);

@@ -40,7 +40,10 @@ pub fn rel(a: f64, b: f64) -> f64 {
 }
 
 /// `max|a − b| / max(max|a|, max|b|, 1e-3)` over the entries.
-pub fn rel_all<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>, b: &SMatrix<f64, R, C>) -> f64 {
+pub fn rel_all<const R: usize, const C: usize>(
+    a: &SMatrix<f64, R, C>,
+    b: &SMatrix<f64, R, C>,
+) -> f64 {
     let scale = a.amax().max(b.amax()).max(1e-3);
     (a - b).amax() / scale
 }

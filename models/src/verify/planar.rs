@@ -50,7 +50,8 @@ fn k_3_63(p: &FullWip, d_ch: f64, x: &Vector4<f64>) -> f64 {
 /// The kinetic part of eq. 3.68: as 3.63 with the yaw terms `½(I_p + 2(M_w + I_w/r²) d²) ω²`.
 fn k_3_68(p: &FullWip, d_ch: f64, x: &Vector4<f64>) -> f64 {
     let w = x[2];
-    k_3_63(p, d_ch, x) - 2.0 * wheel(p) * d_ch * d_ch * w * w + 0.5 * 2.0 * wheel(p) * d_ch * d_ch * w * w
+    k_3_63(p, d_ch, x) - 2.0 * wheel(p) * d_ch * d_ch * w * w
+        + 0.5 * 2.0 * wheel(p) * d_ch * d_ch * w * w
 }
 
 /// Eq. 3.64: `U = m g l (1 − cos α)`.
@@ -72,7 +73,8 @@ fn eq_3_69(p: &FullWip, x: &Vector4<f64>) -> f64 {
 /// Eq. 3.70: `d/dt ∂L/∂v = (M + 2M_w + m + 2I_w/r²) v̇ + m l (−α̇² sin α + α̈ cos α)`.
 fn eq_3_70(p: &FullWip, x: &Vector4<f64>, xd: &Vector4<f64>) -> f64 {
     let (s, c) = x[0].sin_cos();
-    (p.m_p + 2.0 * p.m_w + p.m + 2.0 * p.i_w / (p.r * p.r)) * xd[1] + p.m * p.l * (-x[3] * x[3] * s + xd[3] * c)
+    (p.m_p + 2.0 * p.m_w + p.m + 2.0 * p.i_w / (p.r * p.r)) * xd[1]
+        + p.m * p.l * (-x[3] * x[3] * s + xd[3] * c)
 }
 
 /// Eq. 3.72: `∂L/∂ω = (I_p + 2(M_w + I_w/r²) d²) ω`.
@@ -100,7 +102,9 @@ fn eq_3_76(p: &FullWip, x: &Vector4<f64>, xd: &Vector4<f64>) -> f64 {
 fn eq_3_77(p: &FullWip, x: &Vector4<f64>) -> f64 {
     let (a, v, ad) = (x[0], x[1], x[3]);
     let (s, c) = a.sin_cos();
-    p.m * (v + p.l * ad * c) * (-p.l * ad * s) + p.m * (p.l * ad * s) * (p.l * ad * c) + p.m * p.g * p.l * s
+    p.m * (v + p.l * ad * c) * (-p.l * ad * s)
+        + p.m * (p.l * ad * s) * (p.l * ad * c)
+        + p.m * p.g * p.l * s
 }
 
 /// Eqs. 3.65–3.67: the generalized forces per unit input (τ_r, τ_l, d_r, d_l), rows x, θ, α.
@@ -163,10 +167,13 @@ fn ddt_d(f: &dyn Fn(&Vector4<f64>) -> f64, x: &Vector4<f64>, xd: &Vector4<f64>, 
 
 /// Largest relative difference of two scalars over the samples.
 fn max_rel(samples: &[Sample], f: impl Fn(&Sample) -> (f64, f64)) -> f64 {
-    samples.iter().map(|s| {
-        let (a, b) = f(s);
-        rel(a, b)
-    }).fold(0.0, f64::max)
+    samples
+        .iter()
+        .map(|s| {
+            let (a, b) = f(s);
+            rel(a, b)
+        })
+        .fold(0.0, f64::max)
 }
 
 /// Summarises the term-group lines of [`super::chapter_report`] for one equation.
@@ -215,7 +222,8 @@ pub fn rows(count: usize, lines: &[Line]) -> Vec<Row> {
             let q = Vector2::new(rng.uniform(-1.0, 1.0), s.q[3]);
             let qd = Vector2::new(s.nu[0], s.nu[2]);
             let x = Vector4::new(s.q[3], s.nu[0], 0.0, s.nu[2]);
-            rel(planar.kinetic_energy(&q, &qd), k_3_63(p, p.d, &x)).max(rel(k_gen(s, &x), k_3_63(p, p.d, &x)))
+            rel(planar.kinetic_energy(&q, &qd), k_3_63(p, p.d, &x))
+                .max(rel(k_gen(s, &x), k_3_63(p, p.d, &x)))
         })
         .fold(0.0, f64::max);
     rows.push(Row::compared(
@@ -283,7 +291,9 @@ pub fn rows(count: usize, lines: &[Line]) -> Vec<Row> {
         (1, "3.66", "Q_θ = 2d (τ_l/r − τ_r/r + d_l − d_r)"),
         (2, "3.67", "Q_α = 0"),
     ] {
-        let generated = |s: &Sample, u: &Vector4<f64>| s.p.reduced_input_matrix(&s.q).row(k).dot(&u.transpose());
+        let generated = |s: &Sample, u: &Vector4<f64>| {
+            s.p.reduced_input_matrix(&s.q).row(k).dot(&u.transpose())
+        };
         let diff = samples
             .iter()
             .zip(&inputs)
@@ -336,7 +346,11 @@ pub fn rows(count: usize, lines: &[Line]) -> Vec<Row> {
     for s in &samples {
         let (x, xd) = state(s);
         let f = |y: &Vector4<f64>| l_gen(s, y);
-        let el = Vector3::new(ddt_d(&f, &x, &xd, 1), ddt_d(&f, &x, &xd, 2), ddt_d(&f, &x, &xd, 3) - d(&f, &x, 0));
+        let el = Vector3::new(
+            ddt_d(&f, &x, &xd, 1),
+            ddt_d(&f, &x, &xd, 2),
+            ddt_d(&f, &x, &xd, 3) - d(&f, &x, 0),
+        );
         let generated = s.p.reduced_mass_matrix(&s.q) * s.nud
             + s.p.reduced_coriolis_vector(&s.q, &s.nu)
             + s.p.reduced_gravity(&s.q);
@@ -401,15 +415,45 @@ pub fn rows(count: usize, lines: &[Line]) -> Vec<Row> {
     // 3.69–3.77: each partial derivative against the generated L and against the chapter's 3.68.
     type Hand = fn(&FullWip, f64, &Vector4<f64>, &Vector4<f64>) -> f64;
     let derivatives: [(&'static str, &'static str, Hand, usize, bool); 9] = [
-        ("3.69", "∂L/∂v = (M + 2M_w + m + 2I_w/r²) v + m l α̇ cos α", |p, _, x, _| eq_3_69(p, x), 1, false),
-        ("3.70", "d/dt ∂L/∂v = (M + 2M_w + m + 2I_w/r²) v̇ + m l (α̈ cos α − α̇² sin α)", |p, _, x, xd| eq_3_70(p, x, xd), 1, true),
+        (
+            "3.69",
+            "∂L/∂v = (M + 2M_w + m + 2I_w/r²) v + m l α̇ cos α",
+            |p, _, x, _| eq_3_69(p, x),
+            1,
+            false,
+        ),
+        (
+            "3.70",
+            "d/dt ∂L/∂v = (M + 2M_w + m + 2I_w/r²) v̇ + m l (α̈ cos α − α̇² sin α)",
+            |p, _, x, xd| eq_3_70(p, x, xd),
+            1,
+            true,
+        ),
         ("3.71", "∂L/∂x = 0", |_, _, _, _| 0.0, 4, false),
         ("3.72", "∂L/∂ω = (I_p + 2(M_w + I_w/r²) d²) ω", |p, dc, x, _| eq_3_72(p, dc, x), 2, false),
-        ("3.73", "d/dt ∂L/∂ω = (I_p + 2(M_w + I_w/r²) d²) ω̇", |p, dc, _, xd| eq_3_73(p, dc, xd), 2, true),
+        (
+            "3.73",
+            "d/dt ∂L/∂ω = (I_p + 2(M_w + I_w/r²) d²) ω̇",
+            |p, dc, _, xd| eq_3_73(p, dc, xd),
+            2,
+            true,
+        ),
         ("3.74", "∂L/∂θ = 0", |_, _, _, _| 0.0, 5, false),
         ("3.75", "∂L/∂α̇ = m l v cos α + (m l² + I_M) α̇", |p, _, x, _| eq_3_75(p, x), 3, false),
-        ("3.76", "d/dt ∂L/∂α̇ = m l v̇ cos α − m l v α̇ sin α + (m l² + I_M) α̈", |p, _, x, xd| eq_3_76(p, x, xd), 3, true),
-        ("3.77", "∂L/∂α = −m l v α̇ sin α + m g l sin α (expanded)", |p, _, x, _| eq_3_77(p, x), 0, false),
+        (
+            "3.76",
+            "d/dt ∂L/∂α̇ = m l v̇ cos α − m l v α̇ sin α + (m l² + I_M) α̈",
+            |p, _, x, xd| eq_3_76(p, x, xd),
+            3,
+            true,
+        ),
+        (
+            "3.77",
+            "∂L/∂α = −m l v α̇ sin α + m g l sin α (expanded)",
+            |p, _, x, _| eq_3_77(p, x),
+            0,
+            false,
+        ),
     ];
     for (item, claim, hand, k, rate) in derivatives {
         // k: 0 = α, 1..=3 = v, ω, α̇; 4 = x, 5 = θ (coordinates absent from the chapter's L).
@@ -421,7 +465,8 @@ pub fn rows(count: usize, lines: &[Line]) -> Vec<Row> {
                     let idx = if k == 4 { 0 } else { 2 };
                     let g = |q: &Vector6<f64>| {
                         let nu = s.nu;
-                        s.p.kinetic_energy(q, &(s.p.null_space_basis(q) * nu)) - s.p.potential_energy(q)
+                        s.p.kinetic_energy(q, &(s.p.null_space_basis(q) * nu))
+                            - s.p.potential_energy(q)
                     };
                     // L is constant in x and θ, so a large step costs nothing and keeps the
                     // rounding of the difference (≈ 1e-16 |L| / h) far below the tolerance.
@@ -528,9 +573,24 @@ pub fn rows(count: usize, lines: &[Line]) -> Vec<Row> {
 
     // 3.78–3.80: the final equations, from the term-group lines, and each against its steps.
     for (item, equation, claim, enters) in [
-        ("3.78", "3.78 / 3.106", "(M + 2M_w + m + 2I_w/r²) v̇ + m l α̈ cos α − m l α̇² sin α = (τ_l + τ_r)/r + d_l + d_r", "3.65–3.66 (the v ω-terms of Lagrange in quasi-velocities)"),
-        ("3.79", "3.79, d = half track", "(I_p + 2(M_w + I_w/r²) d²) ω̇ = 2d (τ_l/r − τ_r/r + d_l − d_r)", "3.63 (ΔI, d half track), 3.65–3.66 (m l sin α v ω), 3.66 (factor 2, heading sign)"),
-        ("3.80", "3.80 / 3.107", "m l v̇ cos α + (m l² + I_M) α̈ − m g l sin α = 0", "3.63 (−½ dΔI/dα ω²), 3.67 (motor reaction)"),
+        (
+            "3.78",
+            "3.78 / 3.106",
+            "(M + 2M_w + m + 2I_w/r²) v̇ + m l α̈ cos α − m l α̇² sin α = (τ_l + τ_r)/r + d_l + d_r",
+            "3.65–3.66 (the v ω-terms of Lagrange in quasi-velocities)",
+        ),
+        (
+            "3.79",
+            "3.79, d = half track",
+            "(I_p + 2(M_w + I_w/r²) d²) ω̇ = 2d (τ_l/r − τ_r/r + d_l − d_r)",
+            "3.63 (ΔI, d half track), 3.65–3.66 (m l sin α v ω), 3.66 (factor 2, heading sign)",
+        ),
+        (
+            "3.80",
+            "3.80 / 3.107",
+            "m l v̇ cos α + (m l² + I_M) α̈ − m g l sin α = 0",
+            "3.63 (−½ dΔI/dα ω²), 3.67 (motor reaction)",
+        ),
     ] {
         let (difference, residual, finding) = summarize(lines, equation);
         rows.push(Row::compared(
@@ -545,7 +605,10 @@ pub fn rows(count: usize, lines: &[Line]) -> Vec<Row> {
             enters,
         ));
     }
-    let full_track = lines.iter().filter(|l| l.equation == "3.79, d = full track" && l.verdict != Verdict::Agrees).count();
+    let full_track = lines
+        .iter()
+        .filter(|l| l.equation == "3.79, d = full track" && l.verdict != Verdict::Agrees)
+        .count();
     // The steps: 3.78 = 3.70 − 3.71 = 3.65, 3.79 = 3.73 − 3.74 = 3.66, 3.80 = 3.76 − 3.77 = 3.67.
     let step_final = samples
         .iter()
@@ -594,7 +657,12 @@ mod tests {
             for (d_ch, factor) in [(s.p.d / 2.0, -2.0), (s.p.d, -4.0)] {
                 let chapter = forces_3_65(&s.p, d_ch)[1];
                 for i in 0..4 {
-                    assert!(rel(chapter[i] / generated[i], factor) < 1e-12, "{i}: {} / {}", chapter[i], generated[i]);
+                    assert!(
+                        rel(chapter[i] / generated[i], factor) < 1e-12,
+                        "{i}: {} / {}",
+                        chapter[i],
+                        generated[i]
+                    );
                 }
             }
         }
@@ -609,7 +677,10 @@ mod tests {
             let generated_wheels = k_gen(&s, &x) - 0.5 * i_p(p);
             for (d_ch, factor) in [(p.d / 2.0, 2.0), (p.d, 8.0)] {
                 let chapter_wheels = k_3_63(p, d_ch, &x) - 0.5 * i_p(p);
-                assert!(rel(chapter_wheels / generated_wheels, factor) < 1e-9, "{chapter_wheels} / {generated_wheels}");
+                assert!(
+                    rel(chapter_wheels / generated_wheels, factor) < 1e-9,
+                    "{chapter_wheels} / {generated_wheels}"
+                );
             }
             // And eq. 3.64 is the generated potential with the opposite sign.
             assert!(rel(u_3_64(p, s.q[3]) / p_gen(&s, s.q[3]), -1.0) < 1e-9);

@@ -17,8 +17,9 @@ use wip_runtime::{Constrained, Model, Regressor};
 use super::numeric::{directional, directional_matrix, Rng, EXACT, FD};
 use super::report::{ModelVerdict, Row, Verdict};
 use crate::{
-    AsymmetricWip, CartPole, DoublePendulumWip, FullWip, InclineWip, MobileManipulator, MobilePlatform, Pendulum,
-    PlanarWip, Puma560, SpatialChain6, TelescopingWip, ThreeLinkArm, TwoLinkArm,
+    AsymmetricWip, CartPole, DoublePendulumWip, FullWip, InclineWip, MobileManipulator,
+    MobilePlatform, Pendulum, PlanarWip, Puma560, SpatialChain6, TelescopingWip, ThreeLinkArm,
+    TwoLinkArm,
 };
 
 use core::f64::consts::PI;
@@ -37,7 +38,10 @@ struct Dependence {
     aperiodic: Vec<usize>,
 }
 
-fn dependence<const N: usize>(qs: &[SVector<f64, N>], f: impl Fn(&SVector<f64, N>) -> DMatrix<f64>) -> Dependence {
+fn dependence<const N: usize>(
+    qs: &[SVector<f64, N>],
+    f: impl Fn(&SVector<f64, N>) -> DMatrix<f64>,
+) -> Dependence {
     let mut depends = Vec::new();
     let mut aperiodic = Vec::new();
     for k in 0..N {
@@ -78,7 +82,11 @@ fn eigen_range<const N: usize>(m: &SMatrix<f64, N, N>) -> (f64, f64) {
 }
 
 /// Evaluates Properties 3.4–3.18 and 3.13/3.14 on one model.
-fn facts<M, const N: usize, const NP: usize, const NB: usize>(name: &'static str, model: &M, count: usize) -> Facts
+fn facts<M, const N: usize, const NP: usize, const NB: usize>(
+    name: &'static str,
+    model: &M,
+    count: usize,
+) -> Facts
 where
     M: Regressor<N, NP, NB>,
 {
@@ -89,7 +97,9 @@ where
     let fixed_qd = qds[0];
     let mass = |q: &SVector<f64, N>| model.mass_matrix(q);
     let m_dep = dependence(&qs, |q| DMatrix::from_column_slice(N, N, mass(q).as_slice()));
-    let c_dep = dependence(&qs, |q| DMatrix::from_column_slice(N, N, model.coriolis_matrix(q, &fixed_qd).as_slice()));
+    let c_dep = dependence(&qs, |q| {
+        DMatrix::from_column_slice(N, N, model.coriolis_matrix(q, &fixed_qd).as_slice())
+    });
     let g_dep = dependence(&qs, |q| DMatrix::from_column_slice(N, 1, model.gravity(q).as_slice()));
     let p_dep = dependence(&qs, |q| DMatrix::from_element(1, 1, model.potential_energy(q)));
     let mut results = Vec::new();
@@ -102,17 +112,27 @@ where
     };
 
     // 3.4 symmetry.
-    let sym = qs.iter().map(|q| {
-        let m = mass(q);
-        (m - m.transpose()).amax() / m.amax()
-    }).fold(0.0, f64::max);
-    results.push(("3.4", if sym <= EXACT { Verdict::Holds } else { Verdict::Fails(format!("M − Mᵀ = {sym:.1e} at q = {:?}", qs[0].as_slice())) }, sym));
+    let sym = qs
+        .iter()
+        .map(|q| {
+            let m = mass(q);
+            (m - m.transpose()).amax() / m.amax()
+        })
+        .fold(0.0, f64::max);
+    results.push((
+        "3.4",
+        if sym <= EXACT {
+            Verdict::Holds
+        } else {
+            Verdict::Fails(format!("M − Mᵀ = {sym:.1e} at q = {:?}", qs[0].as_slice()))
+        },
+        sym,
+    ));
 
     // 3.5 uniformly positive definite and bounded; 3.6 the inverse.
-    let eig = |q: &SVector<f64, N>| {
-        eigen_range(&mass(q))
-    };
-    let (lo, hi) = qs.iter().map(eig).fold((f64::INFINITY, 0.0f64), |(a, b), (c, d)| (a.min(c), b.max(d)));
+    let eig = |q: &SVector<f64, N>| eigen_range(&mass(q));
+    let (lo, hi) =
+        qs.iter().map(eig).fold((f64::INFINITY, 0.0f64), |(a, b), (c, d)| (a.min(c), b.max(d)));
     let pd = if lo <= 0.0 {
         Verdict::Fails(format!("λ_min(M) = {lo:.3e} ≤ 0"))
     } else if let Some(&k) = m_dep.aperiodic.first() {
@@ -128,7 +148,8 @@ where
     let inv = if lo <= 0.0 {
         Verdict::Fails("M is singular".into())
     } else if let Some(&k) = m_dep.aperiodic.first() {
-        let lows: Vec<f64> = [0.0, 10.0, 100.0, 1000.0].iter().map(|&x| eig(&far(k, x)).0).collect();
+        let lows: Vec<f64> =
+            [0.0, 10.0, 100.0, 1000.0].iter().map(|&x| eig(&far(k, x)).0).collect();
         let floor = lows.iter().cloned().fold(f64::INFINITY, f64::min);
         if floor > 0.5 * lo {
             Verdict::HoldsIf(format!(
@@ -139,7 +160,10 @@ where
                 names[k]
             ))
         } else {
-            Verdict::Fails(format!("‖M⁻¹‖ grows with {}: λ_min(M) = {floor:.3e} at {} ≤ 1000", names[k], names[k]))
+            Verdict::Fails(format!(
+                "‖M⁻¹‖ grows with {}: λ_min(M) = {floor:.3e} at {} ≤ 1000",
+                names[k], names[k]
+            ))
         }
     } else {
         Verdict::Holds
@@ -157,7 +181,9 @@ where
         let scale = h(q, &a).amax().max(h(q, &b).amax()).max(1e-6) * 4.0;
         // Homogeneous of degree 2 and bilinear (parallelogram law).
         quad = quad.max((h(q, &(a * 2.5)) - h(q, &a) * 6.25).amax() / (scale * 6.25));
-        quad = quad.max((h(q, &(a + b)) + h(q, &(a - b)) - h(q, &a) * 2.0 - h(q, &b) * 2.0).amax() / scale);
+        quad = quad.max(
+            (h(q, &(a + b)) + h(q, &(a - b)) - h(q, &a) * 2.0 - h(q, &b) * 2.0).amax() / scale,
+        );
         // C_4 column j = h(e_j), C_3 column (j, k) = h(e_j + e_k) − h(e_j) − h(e_k).
         let e = |j: usize| SVector::<f64, N>::from_fn(|r, _| if r == j { 1.0 } else { 0.0 });
         let mut rebuilt = SVector::<f64, N>::zeros();
@@ -172,7 +198,13 @@ where
         let cy = model.coriolis_matrix(q, &b) * a;
         swap = swap.max((cx - cy).amax() / cx.amax().max(cy.amax()).max(1e-6));
     }
-    let verdict = |x: f64, tol: f64| if x <= tol { Verdict::Holds } else { Verdict::Fails(format!("off by {x:.1e}")) };
+    let verdict = |x: f64, tol: f64| {
+        if x <= tol {
+            Verdict::Holds
+        } else {
+            Verdict::Fails(format!("off by {x:.1e}"))
+        }
+    };
     results.push(("3.7", verdict(quad, EXACT), quad));
     results.push(("3.8", verdict(form, EXACT), form));
     results.push(("3.9", verdict(swap, EXACT), swap));
@@ -192,7 +224,8 @@ where
         if sum <= 1e-12 {
             continue;
         }
-        let mut dirs: Vec<SVector<f64, N>> = (0..N).map(|k| SVector::from_fn(|r, _| if r == k { 1.0 } else { 0.0 })).collect();
+        let mut dirs: Vec<SVector<f64, N>> =
+            (0..N).map(|k| SVector::from_fn(|r, _| if r == k { 1.0 } else { 0.0 })).collect();
         dirs.push(qds[i]);
         for v in dirs {
             let ratio = spectral_norm(&model.coriolis_matrix(q, &v)) / v.norm();
@@ -223,14 +256,17 @@ where
     results.push(("3.10", kc, worst_half));
 
     // 3.11: G = ∂P/∂q and bounded.
-    let grad = qs.iter().map(|q| {
-        let g = model.gravity(q);
-        let fd = SVector::<f64, N>::from_fn(|k, _| {
-            let e = SVector::<f64, N>::from_fn(|r, _| if r == k { 1.0 } else { 0.0 });
-            directional(|x| model.potential_energy(x), q, &e)
-        });
-        (g - fd).amax() / g.amax().max(1e-3)
-    }).fold(0.0, f64::max);
+    let grad = qs
+        .iter()
+        .map(|q| {
+            let g = model.gravity(q);
+            let fd = SVector::<f64, N>::from_fn(|k, _| {
+                let e = SVector::<f64, N>::from_fn(|r, _| if r == k { 1.0 } else { 0.0 });
+                directional(|x| model.potential_energy(x), q, &e)
+            });
+            (g - fd).amax() / g.amax().max(1e-3)
+        })
+        .fold(0.0, f64::max);
     let gb = if grad > FD {
         Verdict::Fails(format!("G − ∂P/∂q = {grad:.1e}"))
     } else if let Some(&k) = g_dep.aperiodic.first() {
@@ -245,7 +281,8 @@ where
     results.push(("3.11", gb, grad));
 
     // 3.12: M, C, G depend on q only through sines and cosines (2π-periodic in each).
-    let mut aperiodic: Vec<usize> = m_dep.aperiodic.iter().chain(&c_dep.aperiodic).chain(&g_dep.aperiodic).copied().collect();
+    let mut aperiodic: Vec<usize> =
+        m_dep.aperiodic.iter().chain(&c_dep.aperiodic).chain(&g_dep.aperiodic).copied().collect();
     aperiodic.sort_unstable();
     aperiodic.dedup();
     let trig = if aperiodic.is_empty() {
@@ -271,8 +308,12 @@ where
         let tau = model.mass_matrix(q) * qdd + model.nonlinear_effects(q, &qd);
         lip = lip.max((model.regressor(q, &qd, &qdd) * p - tau).amax() / tau.amax().max(1e-3));
         let (qd_r, qdd_r) = (qdds[(i + 1) % count], qds[(i + 1) % count]);
-        let tau_r = model.mass_matrix(q) * qdd_r + model.coriolis_matrix(q, &qd) * qd_r + model.gravity(q);
-        sl = sl.max((model.slotine_li_regressor(q, &qd, &qd_r, &qdd_r) * p - tau_r).amax() / tau_r.amax().max(1e-3));
+        let tau_r =
+            model.mass_matrix(q) * qdd_r + model.coriolis_matrix(q, &qd) * qd_r + model.gravity(q);
+        sl = sl.max(
+            (model.slotine_li_regressor(q, &qd, &qd_r, &qdd_r) * p - tau_r).amax()
+                / tau_r.amax().max(1e-3),
+        );
     }
     results.push(("3.13", verdict(lip, EXACT), lip));
     results.push(("Remark 3.14", verdict(sl, EXACT), sl));
@@ -339,7 +380,8 @@ where
     for (i, q) in qs.iter().enumerate() {
         let (qd, v) = (qds[i], qdds[i]);
         let tau = model.mass_matrix(q) * v + model.nonlinear_effects(q, &qd);
-        if let Ok(qdd) = wip_runtime::reference::try_forward_dynamics(model, &mut ws, q, &qd, &tau) {
+        if let Ok(qdd) = wip_runtime::reference::try_forward_dynamics(model, &mut ws, q, &qd, &tau)
+        {
             lin = lin.max((qdd - v).amax() / v.amax());
         }
     }
@@ -374,12 +416,26 @@ where
         let n = mdot - cb * 2.0;
         skew = skew.max((n + n.transpose()).amax() / mdot.amax().max(cb.amax()).max(1e-3));
     }
-    let v = |x: f64, tol: f64| if x <= tol { Verdict::Holds } else { Verdict::Fails(format!("off by {x:.1e}")) };
+    let v = |x: f64, tol: f64| {
+        if x <= tol {
+            Verdict::Holds
+        } else {
+            Verdict::Fails(format!("off by {x:.1e}"))
+        }
+    };
     Facts {
         name,
         results: vec![
             ("3.4", v(sym, EXACT), sym),
-            ("3.5", if lo > 0.0 { Verdict::Holds } else { Verdict::Fails(format!("λ_min(M̄) = {lo:.1e}")) }, lo),
+            (
+                "3.5",
+                if lo > 0.0 {
+                    Verdict::Holds
+                } else {
+                    Verdict::Fails(format!("λ_min(M̄) = {lo:.1e}"))
+                },
+                lo,
+            ),
             ("3.15", v(skew, FD), skew),
         ],
     }
@@ -399,7 +455,8 @@ fn planar_wip_linearizable() -> (Verdict, f64) {
     let f = |z: &Z| -> Z {
         let q = SVector::<f64, 2>::new(z[0], z[1]);
         let qd = SVector::<f64, 2>::new(z[2], z[3]);
-        let qdd = p.mass_matrix(&q).cholesky().expect("M > 0").solve(&(-p.nonlinear_effects(&q, &qd)));
+        let qdd =
+            p.mass_matrix(&q).cholesky().expect("M > 0").solve(&(-p.nonlinear_effects(&q, &qd)));
         Z::new(z[2], z[3], qdd[0], qdd[1])
     };
     let g = |z: &Z| -> Z {
@@ -445,7 +502,10 @@ fn planar_wip_linearizable() -> (Verdict, f64) {
     }
     let worst = least;
     if rank < 1e-6 {
-        (Verdict::Fails("not even controllable: rank [g, ad_f g, ad_f² g, ad_f³ g] < 4".into()), worst)
+        (
+            Verdict::Fails("not even controllable: rank [g, ad_f g, ad_f² g, ad_f³ g] < 4".into()),
+            worst,
+        )
     } else if least > 1e-6 && spread < 0.01 * least {
         (
             Verdict::Fails(format!(
@@ -480,7 +540,7 @@ pub fn rows(count: usize) -> Vec<Row> {
         facts("mobile-manipulator", &MobileManipulator::default(), n),
         facts("full-wip", &FullWip::default(), n),
     ];
-    let reduced = vec![
+    let reduced = [
         reduced_facts("mobile-platform M̄", &MobilePlatform::default(), n),
         reduced_facts("asymmetric-wip M̄", &AsymmetricWip::default(), n),
         reduced_facts("mobile-manipulator M̄", &MobileManipulator::default(), n),
@@ -490,7 +550,11 @@ pub fn rows(count: usize) -> Vec<Row> {
         all.iter()
             .chain(if with_reduced { reduced.iter() } else { [].iter() })
             .filter_map(|f| {
-                f.results.iter().find(|r| r.0 == item).map(|(_, v, m)| ModelVerdict { model: f.name, verdict: v.clone(), measure: *m })
+                f.results.iter().find(|r| r.0 == item).map(|(_, v, m)| ModelVerdict {
+                    model: f.name,
+                    verdict: v.clone(),
+                    measure: *m,
+                })
             })
             .collect()
     };
@@ -555,7 +619,12 @@ mod tests {
 
     #[test]
     fn dependence_tells_periodic_from_aperiodic_coordinates() {
-        let qs: Vec<Vector2<f64>> = vec![Vector2::new(0.3, -1.0), Vector2::new(1.1, 0.4), Vector2::new(-2.0, 2.5), Vector2::new(0.0, 0.1)];
+        let qs: Vec<Vector2<f64>> = vec![
+            Vector2::new(0.3, -1.0),
+            Vector2::new(1.1, 0.4),
+            Vector2::new(-2.0, 2.5),
+            Vector2::new(0.0, 0.1),
+        ];
         // cos q0 · (1 + q1²): periodic in q0, polynomial in q1.
         let d = dependence(&qs, |q| DMatrix::from_element(1, 1, q[0].cos() * (1.0 + q[1] * q[1])));
         assert_eq!((d.depends, d.aperiodic), (vec![0, 1], vec![1]));
@@ -566,8 +635,15 @@ mod tests {
     #[test]
     fn a_property_failing_on_one_model_makes_the_row_differ() {
         let ok = ModelVerdict { model: "a", verdict: Verdict::Holds, measure: 0.0 };
-        let bad = ModelVerdict { model: "b", verdict: Verdict::Fails("q = 0".into()), measure: 1.0 };
-        assert_eq!(Row::property("P", "c", "m", 0.0, vec![ok.clone()], "").status, super::super::Status::Agrees);
-        assert_eq!(Row::property("P", "c", "m", 0.0, vec![ok, bad], "").status, super::super::Status::Differs);
+        let bad =
+            ModelVerdict { model: "b", verdict: Verdict::Fails("q = 0".into()), measure: 1.0 };
+        assert_eq!(
+            Row::property("P", "c", "m", 0.0, vec![ok.clone()], "").status,
+            super::super::Status::Agrees
+        );
+        assert_eq!(
+            Row::property("P", "c", "m", 0.0, vec![ok, bad], "").status,
+            super::super::Status::Differs
+        );
     }
 }

@@ -220,7 +220,10 @@ pub const SECTIONS: &[(&str, &str)] = &[
     ("3.2", "Kinematics of the WIP systems (eqs. 3.1–3.22, Remark 3.1)"),
     ("3.3.1", "Lagrange–Euler equations (eqs. 3.23–3.42, Remarks 3.2, 3.3)"),
     ("3.3.2–3.3.4", "Kinetic and potential energy, Lagrangian equations (eqs. 3.43–3.60)"),
-    ("3.3.5", "Properties of mechanical dynamics (Properties 3.4–3.19, Remark 3.14, eqs. 3.61, 3.62)"),
+    (
+        "3.3.5",
+        "Properties of mechanical dynamics (Properties 3.4–3.19, Remark 3.14, eqs. 3.61, 3.62)",
+    ),
     ("3.3.6", "Dynamics of the WIP, Lagrange (eqs. 3.63–3.80)"),
     ("3.4", "Newton–Euler approach (eqs. 3.81–3.107)"),
 ];

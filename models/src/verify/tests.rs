@@ -47,7 +47,11 @@ fn every_numbered_equation_remark_and_property_has_a_row() {
         match r.status {
             // A property's findings are its per-model verdicts, each with its counterexample.
             Status::Differs => {
-                assert!(!r.enters.is_empty() && !(r.finding.is_empty() && r.models.is_empty()), "{}", r.item)
+                assert!(
+                    !r.enters.is_empty() && (!r.finding.is_empty() || !r.models.is_empty()),
+                    "{}",
+                    r.item
+                )
             }
             Status::Agrees => assert!(r.enters.is_empty(), "{}", r.item),
             _ => {}
@@ -59,11 +63,16 @@ fn every_numbered_equation_remark_and_property_has_a_row() {
 #[test]
 fn kinematic_errors_are_found_where_they_are_made() {
     let rows = report();
-    for item in ["3.2", "3.3", "3.4", "3.5", "3.6", "3.8", "3.10", "3.11", "3.13", "3.14", "3.16", "3.22"] {
+    for item in
+        ["3.2", "3.3", "3.4", "3.5", "3.6", "3.8", "3.10", "3.11", "3.13", "3.14", "3.16", "3.22"]
+    {
         assert_eq!(find(&rows, item).status, Status::Agrees, "{item}");
     }
     let r320 = find(&rows, "3.20");
-    assert_eq!((r320.status, r320.units, r320.enters), (Status::Differs, Units::Inconsistent, "3.20"));
+    assert_eq!(
+        (r320.status, r320.units, r320.enters),
+        (Status::Differs, Units::Inconsistent, "3.20")
+    );
     assert!(r320.difference > 0.1, "a real difference, not rounding: {}", r320.difference);
     let r321 = find(&rows, "3.21 (φ̇_r, φ̇_l)");
     assert_eq!((r321.status, r321.enters), (Status::Differs, "3.20"), "inherited from 3.20");
@@ -92,7 +101,20 @@ fn energy_and_lagrange_errors_are_located() {
         assert_eq!(r.status, Status::Differs, "{item}: {r:?}");
         assert_eq!(r.enters, enters, "{item}");
     }
-    for item in ["3.63 (ω = 0)", "3.65", "3.69", "3.69 ← 3.68", "3.70", "3.75", "3.76", "3.78–3.80 ← 3.65–3.77", "3.45", "3.48", "3.57", "3.59"] {
+    for item in [
+        "3.63 (ω = 0)",
+        "3.65",
+        "3.69",
+        "3.69 ← 3.68",
+        "3.70",
+        "3.75",
+        "3.76",
+        "3.78–3.80 ← 3.65–3.77",
+        "3.45",
+        "3.48",
+        "3.57",
+        "3.59",
+    ] {
         assert_eq!(find(&rows, item).status, Status::Agrees, "{item}");
     }
 }
@@ -100,17 +122,35 @@ fn energy_and_lagrange_errors_are_located() {
 #[test]
 fn newton_euler_errors_are_located() {
     let rows = report();
-    for (item, enters) in [("3.81", "3.81"), ("3.83", "3.83"), ("3.85", "3.85"), ("3.89", "3.89"), ("3.91", "3.91"), ("3.105", "3.85")] {
+    for (item, enters) in [
+        ("3.81", "3.81"),
+        ("3.83", "3.83"),
+        ("3.85", "3.85"),
+        ("3.89", "3.89"),
+        ("3.91", "3.91"),
+        ("3.105", "3.85"),
+    ] {
         let r = find(&rows, item);
         assert_eq!((r.status, r.enters), (Status::Differs, enters), "{item}");
     }
     assert_eq!(find(&rows, "3.81").units, Units::Inconsistent, "F_l in a moment balance");
     assert_eq!(find(&rows, "3.85").units, Units::Consistent);
     // The algebra of the chain is right; the step 3.96 → 3.97 in particular.
-    for item in ["3.87", "3.92", "3.96", "3.96 ← 3.94, 3.95", "3.97 ← 3.96, 3.89", "3.104", "3.105 ← 3.85, 3.87"] {
+    for item in [
+        "3.87",
+        "3.92",
+        "3.96",
+        "3.96 ← 3.94, 3.95",
+        "3.97 ← 3.96, 3.89",
+        "3.104",
+        "3.105 ← 3.85, 3.87",
+    ] {
         assert_eq!(find(&rows, item).status, Status::Agrees, "{item}");
     }
-    assert!(find(&rows, "3.107").enters.contains("3.88"), "the motor reaction belongs to the platform's 3.88");
+    assert!(
+        find(&rows, "3.107").enters.contains("3.88"),
+        "the motor reaction belongs to the platform's 3.88"
+    );
     assert_eq!(find(&rows, "3.4 (closing)").status, Status::Differs, "3.97 is not 3.79");
 }
 
@@ -126,18 +166,41 @@ fn properties_have_per_model_verdicts_with_counterexamples() {
             .verdict
             .clone()
     };
-    for item in ["Property 3.4", "Property 3.7", "Property 3.8", "Property 3.9", "Property 3.13", "Remark 3.14", "Property 3.15", "Property 3.16", "Property 3.18"] {
+    for item in [
+        "Property 3.4",
+        "Property 3.7",
+        "Property 3.8",
+        "Property 3.9",
+        "Property 3.13",
+        "Remark 3.14",
+        "Property 3.15",
+        "Property 3.16",
+        "Property 3.18",
+    ] {
         let r = find(&rows, item);
         assert_eq!(r.status, Status::Agrees, "{item}");
-        assert_eq!(r.models.len(), if matches!(item, "Property 3.4" | "Property 3.15") { 18 } else { 14 }, "{item}");
+        assert_eq!(
+            r.models.len(),
+            if matches!(item, "Property 3.4" | "Property 3.15") { 18 } else { 14 },
+            "{item}"
+        );
     }
-    assert!(matches!(verdict("Property 3.5", "telescoping-wip"), Verdict::Fails(_)), "M grows with the slider");
+    assert!(
+        matches!(verdict("Property 3.5", "telescoping-wip"), Verdict::Fails(_)),
+        "M grows with the slider"
+    );
     assert_eq!(verdict("Property 3.5", "full-wip"), Verdict::Holds);
     assert!(matches!(verdict("Property 3.12", "telescoping-wip"), Verdict::Fails(_)));
     assert_eq!(verdict("Property 3.12", "puma560"), Verdict::Holds);
-    assert!(matches!(verdict("Property 3.17", "incline-wip"), Verdict::HoldsIf(_)), "P unbounded below downhill");
+    assert!(
+        matches!(verdict("Property 3.17", "incline-wip"), Verdict::HoldsIf(_)),
+        "P unbounded below downhill"
+    );
     assert_eq!(verdict("Property 3.17", "planar-wip"), Verdict::Holds);
-    assert!(matches!(verdict("Property 3.10", "planar-wip"), Verdict::HoldsIf(_)), "the ½ of k_c is exceeded");
+    assert!(
+        matches!(verdict("Property 3.10", "planar-wip"), Verdict::HoldsIf(_)),
+        "the ½ of k_c is exceeded"
+    );
     assert!(matches!(verdict("Property 3.19", "planar-wip, wheel torque only"), Verdict::Fails(_)));
     assert_eq!(verdict("Property 3.19", "puma560"), Verdict::Holds);
 }
