@@ -45,6 +45,7 @@ struct Q {
     m: f64,
     l: f64,
     i_m: f64,
+    g: f64,
     /// I_p = i_pz + 2 i_wd + i_zz.
     i_p: f64,
     /// ΔI(α) and dΔI/dα (kg·m²).
@@ -81,6 +82,7 @@ impl Q {
             d: self.d * k,
             l: self.l * k,
             i_m: self.i_m * k2,
+            g: self.g * k,
             i_p: self.i_p * k2,
             di: self.di * k2,
             di_slope: self.di_slope * k2,
@@ -157,6 +159,7 @@ fn quantities(count: usize) -> Vec<Q> {
                 m: p.m,
                 l: p.l,
                 i_m: p.i_m,
+                g: p.g,
                 i_p: p.i_pz + 2.0 * p.i_wd + p.i_zz,
                 di: yaw_inertia_excess(p, alpha),
                 di_slope: yaw_inertia_slope(p, alpha),
@@ -490,13 +493,37 @@ pub fn rows(count: usize, lines: &[Line]) -> Vec<Row> {
     // The chapter's own algebra: each combination from the equations it names (as printed),
     // relative to the largest term involved.
     let combination = |q: &Q, k: usize| -> f64 {
-        let terms =
-            |i: &str| (chain.iter().find(|c| c.item == i).expect("in the chain").chapter)(q);
+        let terms = |i: &str| match i {
+            // 3.106 and 3.107 as printed, and 3.86, 3.88 with an arbitrary M_p (it cancels;
+            // τ_r's value stands in for it).
+            "3.106" => vec![
+                q.m * q.l * q.alpha.cos() * q.add,
+                (q.m_p + q.m + 2.0 * q.k()) * q.vd,
+                -q.m * q.l * q.ad * q.ad * q.alpha.sin(),
+                -(q.tau_l + q.tau_r) / q.r,
+                -q.d_l - q.d_r,
+            ],
+            "3.107" => vec![
+                (q.m * q.l * q.l + q.i_m) * q.add,
+                q.m * q.l * q.alpha.cos() * q.vd,
+                -q.m * q.g * q.l * q.alpha.sin(),
+            ],
+            "3.86" => vec![
+                q.m * q.l * q.l * q.add,
+                q.m * q.l * q.alpha.cos() * q.vd,
+                -q.m * q.g * q.l * q.alpha.sin(),
+                -q.tau_r,
+            ],
+            "3.88" => vec![q.i_m * q.add, q.tau_r],
+            _ => (chain.iter().find(|c| c.item == i).expect("in the chain").chapter)(q),
+        };
         let (target, parts): (&str, Vec<(&str, f64)>) = match k {
             0 => ("3.96", vec![("3.94", 1.0 / q.r), ("3.95", 1.0)]),
             1 => ("3.97 (d full)", vec![("3.96", q.d), ("3.89", 1.0)]),
             2 => ("3.104", vec![("3.102", 1.0 / q.r), ("3.103", 1.0)]),
-            _ => ("3.105", vec![("3.87", 1.0), ("3.85", -1.0)]),
+            3 => ("3.105", vec![("3.87", 1.0), ("3.85", -1.0)]),
+            4 => ("3.106", vec![("3.104", 1.0), ("3.105", 1.0)]),
+            _ => ("3.107", vec![("3.86", 1.0), ("3.88", 1.0)]),
         };
         let mut scale = terms(target).iter().fold(1e-3f64, |a, x| a.max(x.abs()));
         let mut value = terms(target).iter().sum::<f64>();
@@ -512,6 +539,8 @@ pub fn rows(count: usize, lines: &[Line]) -> Vec<Row> {
         (1, "3.97 ← 3.96, 3.89", "3.96 · d + 3.89"),
         (2, "3.104 ← 3.102, 3.103", "3.102 / r + 3.103"),
         (3, "3.105 ← 3.85, 3.87", "3.87 − 3.85"),
+        (4, "3.106 ← 3.104, 3.105", "3.104 + 3.105"),
+        (5, "3.107 ← 3.86, 3.88", "3.86 + 3.88 (M_p cancels)"),
     ] {
         let diff = qs.iter().map(|q| combination(q, k)).fold(0.0, f64::max);
         rows.push(Row::compared(

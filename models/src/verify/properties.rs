@@ -152,13 +152,9 @@ where
             [0.0, 10.0, 100.0, 1000.0].iter().map(|&x| eig(&far(k, x)).0).collect();
         let floor = lows.iter().cloned().fold(f64::INFINITY, f64::min);
         if floor > 0.5 * lo {
-            Verdict::HoldsIf(format!(
-                "bounded (‖M⁻¹‖ = 1/λ_min(M) stays ≤ {:.3} out to {} = 1000), but not uniformly positive definite: \
-                 λ_min(M⁻¹) = 1/λ_max(M) → 0 as {} grows",
-                1.0 / floor,
-                names[k],
-                names[k]
-            ))
+            // Positive definite at every q and bounded (‖M⁻¹‖ = 1/λ_min(M)), which is all 3.6
+            // claims; its lower bound 1/λ_max(M) → 0 is Property 3.5's failure, not this one's.
+            Verdict::Holds
         } else {
             Verdict::Fails(format!(
                 "‖M⁻¹‖ grows with {}: λ_min(M) = {floor:.3e} at {} ≤ 1000",
@@ -270,11 +266,10 @@ where
     let gb = if grad > FD {
         Verdict::Fails(format!("G − ∂P/∂q = {grad:.1e}"))
     } else if let Some(&k) = g_dep.aperiodic.first() {
-        let big = model.gravity(&far(k, 1000.0)).amax();
-        Verdict::HoldsIf(format!(
-            "the bound depends on {} (‖G‖ = {big:.3e} at {} = 1000), as the property allows for prismatic joints",
-            names[k], names[k]
-        ))
+        // The property allows a q-dependent bound for prismatic joints: that is what this is
+        // (‖G‖ grows along the aperiodic coordinate), so it holds as stated.
+        let _ = (k, model.gravity(&far(k, 1000.0)).amax());
+        Verdict::Holds
     } else {
         Verdict::Holds
     };
