@@ -1,5 +1,14 @@
-//! The verification report: the full WIP's generated reduced dynamics against the chapter's
-//! hand-derived equations, equation by equation and term by term.
+//! The verification reports against Chapter 3.
+//!
+//! [`chapter`] is the whole chapter, one [`Row`] per numbered equation, remark and property,
+//! grouped by section (see [`report`] for what a row says): [`kinematics`] (Sect. 3.2),
+//! [`lagrange`] (Sects. 3.3.1–3.3.4), [`properties`] (Sect. 3.3.5), [`planar`] (Sect. 3.3.6) and
+//! [`newton_euler`] (Sect. 3.4), each against the generated models or the runtime's reference
+//! algorithms. `wip verify` prints it with [`render_chapter`].
+//!
+//! [`chapter_report`] below is the detailed term-group comparison of the final equations, which
+//! the rows of 3.78–3.80, 3.97, 3.106 and 3.107 summarise: the full WIP's generated reduced
+//! dynamics against the chapter's hand-derived equations, equation by equation and term by term.
 //!
 //! The generated side is [`FullWip`]'s `Constrained` implementation, `M̄ ν̇ + C̄ ν + Ḡ = B̄ u` with
 //! ν = (v, ω, α̇) and u = (τ_r, τ_l, d_r, d_l). The chapter's side is typed in below by hand, one
@@ -235,7 +244,8 @@ fn compare(
 }
 
 /// The whole chapter's report (see [`report`]): every numbered equation, remark and property of
-/// Chapter 3, section by section, on `count` seeded samples per check.
+/// Chapter 3, section by section, on `count` seeded samples per check (the verdicts do not depend
+/// on `count`; 8 is enough for the tests, `wip verify` uses 40).
 pub fn chapter(count: usize) -> Vec<Row> {
     let lines = chapter_report(count);
     let mut rows = kinematics::rows(count);

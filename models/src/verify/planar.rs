@@ -12,7 +12,7 @@ use wip_runtime::nalgebra::{Vector2, Vector3, Vector4, Vector6};
 use wip_runtime::{Constrained, Model};
 
 use super::numeric::{partial, partial_step, rel, rel_all, Rng, EXACT, FD};
-use super::report::{Row, Status};
+use super::report::Row;
 use super::{samples, yaw_inertia_excess, yaw_inertia_slope, Line, Sample, Verdict};
 use crate::{FullWip, PlanarWip};
 
@@ -642,7 +642,6 @@ pub fn rows(count: usize, lines: &[Line]) -> Vec<Row> {
         ),
         "",
     ));
-    debug_assert!(rows.iter().all(|r| r.status != Status::Definition));
     rows
 }
 

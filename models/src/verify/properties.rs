@@ -263,13 +263,10 @@ where
             (g - fd).amax() / g.amax().max(1e-3)
         })
         .fold(0.0, f64::max);
+    // Bounded: periodic dependence gives a constant bound; along a prismatic coordinate the
+    // property itself allows a q-dependent one, so only the gradient can fail.
     let gb = if grad > FD {
         Verdict::Fails(format!("G − ∂P/∂q = {grad:.1e}"))
-    } else if let Some(&k) = g_dep.aperiodic.first() {
-        // The property allows a q-dependent bound for prismatic joints: that is what this is
-        // (‖G‖ grows along the aperiodic coordinate), so it holds as stated.
-        let _ = (k, model.gravity(&far(k, 1000.0)).amax());
-        Verdict::Holds
     } else {
         Verdict::Holds
     };
@@ -287,7 +284,9 @@ where
         let m0 = mass(&far(k, 0.0)).amax();
         let m2 = mass(&far(k, 2.0 * PI)).amax();
         Verdict::Fails(format!(
-            "not periodic in {}: max|M| = {m0:.3} at {} = 0, {m2:.3} at 2π (polynomial in a prismatic coordinate)",
+            "M depends on {}, not periodically in {}: max|M| = {m0:.3} at {} = 0, {m2:.3} at 2π (polynomial in a \
+             prismatic coordinate)",
+            list(&m_dep.depends),
             list(&aperiodic),
             names[k]
         ))
@@ -381,7 +380,6 @@ where
         }
     }
     results.push(("3.19", verdict(lin, EXACT), lin));
-    let _ = m_dep.depends.len() + c_dep.depends.len() + g_dep.depends.len() + p_dep.depends.len();
     Facts { name, results }
 }
 
