@@ -309,18 +309,28 @@ pub fn rows(count: usize) -> Vec<Row> {
         "",
         "",
     ));
+    // 3.7: the platform's generated S (ν = wheel rates) is admissible for the rolling-derived
+    // constraints of FullWip (α's column left out), with the identity in its wheel rows.
     let d37 = samples
         .iter()
         .map(|s| {
-            let w = wheel_rate_map(s);
-            rel_all(&SMatrix::<f64, 2, 2>::from_fn(|i, j| w[(3 + i, j)]), &Matrix2::identity())
+            let sp = s.platform.null_space_basis(&platform_q(&s.q));
+            let embedded = SMatrix::<f64, 6, 2>::from_fn(|i, j| match i {
+                3 => 0.0,
+                0..=2 => sp[(i, j)],
+                _ => sp[(i - 1, j)],
+            });
+            let a = s.full.constraint_matrix(&s.q);
+            let wheels = SMatrix::<f64, 2, 2>::from_fn(|i, j| sp[(3 + i, j)]);
+            ((a * embedded).amax() / (a.amax() * embedded.amax()))
+                .max(rel_all(&wheels, &Matrix2::identity()))
         })
         .fold(0.0, f64::max);
     rows.push(Row::compared(
         SECTION,
         "3.7",
-        "q̇ = S(q) ν with ν = (θ̇_r, θ̇_l): S's wheel rows are the identity",
-        against_a,
+        "q̇ = S(q) ν with ν = (θ̇_r, θ̇_l)",
+        "MobilePlatform's generated S(q) against FullWip's A(q) from #[rolling]; S's wheel rows the identity",
         EXACT,
         d37,
         d37,
@@ -361,31 +371,14 @@ pub fn rows(count: usize) -> Vec<Row> {
         );
     }
     rows.push(Row::definition(SECTION, "3.9", "Δ = span{s_1, s_2}"));
-    rows.push(Row::compared(
-        SECTION,
-        "Remark 3.1",
-        "k = 5 − dim Δ* constraints are holonomic, the rest nonholonomic",
-        "the derive's classification (HOLONOMIC, CLOSURE_DIMENSION) of MobilePlatform and FullWip",
-        0.0,
-        {
-            let p = (<MobilePlatform as Constrained<5, 2, 3, 2>>::HOLONOMIC
-                + <MobilePlatform as Constrained<5, 2, 3, 2>>::CLOSURE_DIMENSION)
-                .abs_diff(5);
-            let f = (<FullWip as Constrained<6, 3, 3, 4>>::HOLONOMIC
-                + <FullWip as Constrained<6, 3, 3, 4>>::CLOSURE_DIMENSION)
-                .abs_diff(6);
-            (p + f) as f64
-        },
-        0.0,
-        "the platform: dim Δ* = 4, one holonomic constraint (θ = r/d (θ_r − θ_l)), two nonholonomic",
-        "",
-    ));
 
     // Lie brackets on the platform's generated S.
     let mut d310 = 0.0f64;
     let mut d311 = 0.0f64;
     let mut involutive = 0.0f64;
     let mut rank4 = f64::INFINITY;
+    let mut closure_dim = 0usize;
+    let mut level = 0.0f64;
     for s in &samples {
         let (r, d) = (s.full.r, s.full.d);
         let p = &s.platform;
@@ -416,6 +409,10 @@ pub fn rows(count: usize) -> Vec<Row> {
         let span = SMatrix::<f64, 5, 4>::from_columns(&[s1(&q), s2(&q), s3(&q), s4]);
         let sv = span.singular_values();
         rank4 = rank4.min(sv.min() / sv.max());
+        closure_dim = closure_dim.max(sv.iter().filter(|x| **x > 1e-6 * sv.max()).count());
+        // The holonomic constraint of 3.14, h = θ − r/d (θ_r − θ_l), is constant along all of Δ*.
+        let grad_h = SMatrix::<f64, 1, 5>::from_row_slice(&[0.0, 0.0, 1.0, -r / d, r / d]);
+        level = level.max((grad_h * span).amax() / span.amax());
         let s4f = |q: &SVector<f64, 5>| bracket(&s1, &s3, q);
         for v in [
             bracket(&s1, &s4f, &q),
@@ -463,13 +460,31 @@ pub fn rows(count: usize) -> Vec<Row> {
         format!("smallest/largest singular value of [s_1..s_4] ≥ {rank4:.1e}"),
         "",
     ));
+    type Platform = MobilePlatform;
+    let holonomic = <Platform as Constrained<5, 2, 3, 2>>::HOLONOMIC;
+    rows.push(Row::compared(
+        SECTION,
+        "Remark 3.1",
+        "k = 5 − dim Δ* constraints are holonomic, the rest nonholonomic",
+        "dim Δ* from the rank of the generated brackets; the derive's HOLONOMIC; θ − r/d (θ_r − θ_l) constant along Δ*",
+        EXACT,
+        (5 - closure_dim).abs_diff(holonomic) as f64 + level,
+        (5 - closure_dim).abs_diff(holonomic) as f64 + level,
+        format!(
+            "the platform: numerically dim Δ* = {closure_dim}, so k = {}; the derive finds {holonomic} holonomic \
+             constraint(s), and 3.14's θ − r/d (θ_r − θ_l) is constant along every field of Δ* (to {level:.1e})",
+            5 - closure_dim
+        ),
+        "",
+    ));
     rows.push(Row::compared(
         SECTION,
         "3.12",
         "Δ* = span{s_1, s_2, s_3, s_4}, so 2 nonholonomic and 1 holonomic constraint",
-        "the derive's CLOSURE_DIMENSION, HOLONOMIC, NONHOLONOMIC for MobilePlatform",
+        "the derive's CLOSURE_DIMENSION, HOLONOMIC, NONHOLONOMIC for MobilePlatform, and the rank of the brackets",
         0.0,
         (<MobilePlatform as Constrained<5, 2, 3, 2>>::CLOSURE_DIMENSION.abs_diff(4)
+            + closure_dim.abs_diff(4)
             + <MobilePlatform as Constrained<5, 2, 3, 2>>::HOLONOMIC.abs_diff(1)
             + <MobilePlatform as Constrained<5, 2, 3, 2>>::NONHOLONOMIC.abs_diff(2)) as f64,
         0.0,
