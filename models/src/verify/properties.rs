@@ -345,6 +345,58 @@ where
         let supplied = qd.dot(&tau);
         power = power.max((dk + dp - supplied).abs() / supplied.abs().max(dk.abs()).max(1e-3));
     }
+    // And along a simulated trajectory with inputs: RK4 on (q, q̇, W) with Ẇ = q̇ᵀτ(t),
+    // τ(t) = a sin 3t + b, the reference forward dynamics (CRBA + RNEA, not the generated code),
+    // 0.1 s in steps of 1 ms: ΔK + ΔP must equal the energy supplied, W.
+    let balance = {
+        let mut ws = wip_runtime::reference::ReferenceWorkspace::<f64, N>::new::<M>();
+        // Torques scaled by M(q₀), so every model accelerates by O(1) and 1 ms steps resolve it.
+        let m0 = mass(&qs[0]);
+        let (a, b) = (m0 * qdds[0], m0 * qdds[1 % count] * 0.5);
+        let tau = |t: f64| a * (3.0 * t).sin() + b;
+        type State<const N: usize> = (SVector<f64, N>, SVector<f64, N>, f64);
+        let mut rate = |t: f64, x: &State<N>| -> Option<State<N>> {
+            let qdd =
+                wip_runtime::reference::try_forward_dynamics(model, &mut ws, &x.0, &x.1, &tau(t))
+                    .ok()?;
+            Some((x.1, qdd, x.1.dot(&tau(t))))
+        };
+        let energy = |x: &State<N>| model.kinetic_energy(&x.0, &x.1) + model.potential_energy(&x.0);
+        let add =
+            |x: &State<N>, k: &State<N>, c: f64| (x.0 + k.0 * c, x.1 + k.1 * c, x.2 + k.2 * c);
+        let h = 1e-3;
+        let mut x: State<N> = (qs[0], qds[0], 0.0);
+        let e0 = energy(&x);
+        let mut ok = true;
+        for step in 0..100 {
+            let t = step as f64 * h;
+            let Some(k1) = rate(t, &x) else {
+                ok = false;
+                break;
+            };
+            let Some(k2) = rate(t + h / 2.0, &add(&x, &k1, h / 2.0)) else {
+                ok = false;
+                break;
+            };
+            let Some(k3) = rate(t + h / 2.0, &add(&x, &k2, h / 2.0)) else {
+                ok = false;
+                break;
+            };
+            let Some(k4) = rate(t + h, &add(&x, &k3, h)) else {
+                ok = false;
+                break;
+            };
+            let sum = add(&add(&add(&k1, &k2, 2.0), &k3, 2.0), &k4, 1.0);
+            x = add(&x, &sum, h / 6.0);
+        }
+        if ok {
+            let gained = energy(&x) - e0;
+            (gained - x.2).abs() / x.2.abs().max(gained.abs()).max(1e-3)
+        } else {
+            f64::INFINITY
+        }
+    };
+    let power = power.max(balance);
     let passive = if power > FD {
         Verdict::Fails(format!("d(K + P)/dt − q̇ᵀτ = {power:.1e}"))
     } else if let Some(&k) = p_dep.aperiodic.first() {
@@ -567,7 +619,7 @@ pub fn rows(count: usize) -> Vec<Row> {
         ("Remark 3.14", "M q̈_r + C(q, q̇) q̇_r + G = Φ(q, q̇, q̇_r, q̈_r) P (eq. 3.62)", EXACT, "", false),
         ("3.15", "Ṁ − 2C is skew-symmetric (C from the Christoffel symbols)", FD, "M̄ rows: d/dt(SᵀMS) − 2Sᵀ(MṠ + CS), the reduced dynamics", true),
         ("3.16", "Ṁ = C + Cᵀ", FD, "", false),
-        ("3.17", "passive from τ to q̇", FD, "tested as the power balance d(K + P)/dt = q̇ᵀτ under random τ, plus a storage bounded below", false),
+        ("3.17", "passive from τ to q̇", FD, "tested as the power balance d(K + P)/dt = q̇ᵀτ under random τ, as the energy balance ΔK + ΔP = ∫ q̇ᵀτ dt along a 0.1 s RK4 run of the reference forward dynamics with τ(t) = M(q₀)(a sin 3t + b), and by a storage bounded below", false),
         ("3.18", "q̇ᵀ (Ṁ − 2C) q̇ = 0", FD, "", false),
     ];
     for (item, claim, tol, note, with_reduced) in table {

@@ -5,8 +5,10 @@
 use super::report::{Row, Status, Units, Verdict};
 use super::{chapter, counts, render_chapter};
 
-fn report() -> Vec<Row> {
-    chapter(8)
+/// The report on 8 samples, built once for all the tests of this file.
+fn report() -> &'static [Row] {
+    static REPORT: std::sync::OnceLock<Vec<Row>> = std::sync::OnceLock::new();
+    REPORT.get_or_init(|| chapter(8))
 }
 
 fn find<'a>(rows: &'a [Row], item: &str) -> &'a Row {
@@ -39,11 +41,11 @@ fn every_numbered_equation_remark_and_property_has_a_row() {
     for item in ["Remark 3.1", "Remark 3.2", "Remark 3.3", "Remark 3.14"] {
         assert!(rows.iter().any(|r| r.item == item), "{item}");
     }
-    let c = counts(&rows);
-    assert_eq!(c.unexplained, 0, "every difference must be explained:\n{}", render_chapter(&rows));
+    let c = counts(rows);
+    assert_eq!(c.unexplained, 0, "every difference must be explained:\n{}", render_chapter(rows));
     assert!(c.differ >= 30 && c.agree >= 70 && c.definitions >= 10, "{c:?}");
     // Every difference says where it enters; every agreement has no such claim.
-    for r in &rows {
+    for r in rows {
         match r.status {
             // A property's findings are its per-model verdicts, each with its counterexample.
             Status::Differs => {
@@ -57,7 +59,7 @@ fn every_numbered_equation_remark_and_property_has_a_row() {
             _ => {}
         }
     }
-    assert!(render_chapter(&rows).contains("chapter coverage: "));
+    assert!(render_chapter(rows).contains("chapter coverage: "));
 }
 
 #[test]
@@ -66,18 +68,18 @@ fn kinematic_errors_are_found_where_they_are_made() {
     for item in
         ["3.2", "3.3", "3.4", "3.5", "3.6", "3.8", "3.10", "3.11", "3.13", "3.14", "3.16", "3.22"]
     {
-        assert_eq!(find(&rows, item).status, Status::Agrees, "{item}");
+        assert_eq!(find(rows, item).status, Status::Agrees, "{item}");
     }
-    let r320 = find(&rows, "3.20");
+    let r320 = find(rows, "3.20");
     assert_eq!(
         (r320.status, r320.units, r320.enters),
         (Status::Differs, Units::Inconsistent, "3.20")
     );
     assert!(r320.difference > 0.1, "a real difference, not rounding: {}", r320.difference);
-    let r321 = find(&rows, "3.21 (φ̇_r, φ̇_l)");
+    let r321 = find(rows, "3.21 (φ̇_r, φ̇_l)");
     assert_eq!((r321.status, r321.enters), (Status::Differs, "3.20"), "inherited from 3.20");
-    assert_eq!(find(&rows, "3.3").units, Units::Consistent);
-    assert_eq!(find(&rows, "3.21 (ẋ, ẏ, θ̇)").status, Status::Agrees);
+    assert_eq!(find(rows, "3.3").units, Units::Consistent);
+    assert_eq!(find(rows, "3.21 (ẋ, ẏ, θ̇)").status, Status::Agrees);
 }
 
 #[test]
@@ -97,7 +99,7 @@ fn energy_and_lagrange_errors_are_located() {
         ("3.49", "3.49"),
         ("3.55", "3.55"),
     ] {
-        let r = find(&rows, item);
+        let r = find(rows, item);
         assert_eq!(r.status, Status::Differs, "{item}: {r:?}");
         assert_eq!(r.enters, enters, "{item}");
     }
@@ -115,7 +117,7 @@ fn energy_and_lagrange_errors_are_located() {
         "3.57",
         "3.59",
     ] {
-        assert_eq!(find(&rows, item).status, Status::Agrees, "{item}");
+        assert_eq!(find(rows, item).status, Status::Agrees, "{item}");
     }
 }
 
@@ -130,11 +132,11 @@ fn newton_euler_errors_are_located() {
         ("3.91", "3.91"),
         ("3.105", "3.85"),
     ] {
-        let r = find(&rows, item);
+        let r = find(rows, item);
         assert_eq!((r.status, r.enters), (Status::Differs, enters), "{item}");
     }
-    assert_eq!(find(&rows, "3.81").units, Units::Inconsistent, "F_l in a moment balance");
-    assert_eq!(find(&rows, "3.85").units, Units::Consistent);
+    assert_eq!(find(rows, "3.81").units, Units::Inconsistent, "F_l in a moment balance");
+    assert_eq!(find(rows, "3.85").units, Units::Consistent);
     // The algebra of the chain is right; the step 3.96 → 3.97 in particular.
     for item in [
         "3.87",
@@ -145,20 +147,20 @@ fn newton_euler_errors_are_located() {
         "3.104",
         "3.105 ← 3.85, 3.87",
     ] {
-        assert_eq!(find(&rows, item).status, Status::Agrees, "{item}");
+        assert_eq!(find(rows, item).status, Status::Agrees, "{item}");
     }
     assert!(
-        find(&rows, "3.107").enters.contains("3.88"),
+        find(rows, "3.107").enters.contains("3.88"),
         "the motor reaction belongs to the platform's 3.88"
     );
-    assert_eq!(find(&rows, "3.4 (closing)").status, Status::Differs, "3.97 is not 3.79");
+    assert_eq!(find(rows, "3.4 (closing)").status, Status::Differs, "3.97 is not 3.79");
 }
 
 #[test]
 fn properties_have_per_model_verdicts_with_counterexamples() {
     let rows = report();
     let verdict = |item: &str, model: &str| {
-        find(&rows, item)
+        find(rows, item)
             .models
             .iter()
             .find(|m| m.model == model)
@@ -177,7 +179,7 @@ fn properties_have_per_model_verdicts_with_counterexamples() {
         "Property 3.16",
         "Property 3.18",
     ] {
-        let r = find(&rows, item);
+        let r = find(rows, item);
         assert_eq!(r.status, Status::Agrees, "{item}");
         assert_eq!(
             r.models.len(),
