@@ -41,7 +41,10 @@ pub mod report;
 #[cfg(test)]
 mod tests;
 
-pub use report::{counts, render_chapter, Counts, ModelVerdict, Row, Status, Units};
+pub use report::{
+    chapter_json, counts, render_chapter, render_chapter_markdown, section, Counts, ModelVerdict,
+    Row, Status, Units,
+};
 
 use wip_runtime::nalgebra::{SMatrix, SVector, Vector3, Vector4, Vector6};
 use wip_runtime::Constrained;

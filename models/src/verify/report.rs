@@ -310,9 +310,8 @@ pub fn render_chapter(rows: &[Row]) -> String {
             }
             for m in &r.models {
                 let v = match &m.verdict {
-                    Verdict::Holds => "holds".to_string(),
-                    Verdict::HoldsIf(c) => format!("holds only if {c}"),
                     Verdict::Fails(c) => format!("FAILS: {c}"),
+                    other => verdict_text(other),
                 };
                 let _ = writeln!(out, "{:>20}{:<20} {v} ({:.1e})", "", m.model, m.measure);
             }
@@ -330,4 +329,125 @@ pub fn render_chapter(rows: &[Row]) -> String {
         c.definitions
     );
     out
+}
+
+fn verdict_text(v: &Verdict) -> String {
+    match v {
+        Verdict::Holds => "holds".to_string(),
+        Verdict::HoldsIf(c) => format!("holds only if {c}"),
+        Verdict::Fails(c) => format!("fails: {c}"),
+    }
+}
+
+/// The rows of one section (`"3.2"`, `"3.3.5"`, …), for a report of that section alone.
+pub fn section<'a>(rows: &'a [Row], section: &str) -> Vec<&'a Row> {
+    rows.iter().filter(|r| r.section == section).collect()
+}
+
+/// The report as Markdown: one table per section (item, verdict, claim, difference, corrected,
+/// enters, finding), the per-model verdicts of a property as a list under its table.
+pub fn render_chapter_markdown(rows: &[Row]) -> String {
+    let cell = |s: &str| s.replace('|', "\\|").replace('\n', " ");
+    let number = |x: f64| if x.is_finite() { format!("{x:.1e}") } else { String::new() };
+    let mut out = String::from("# Chapter 3, equation by equation\n");
+    for (id, title) in SECTIONS {
+        let mine = section(rows, id);
+        if mine.is_empty() {
+            continue;
+        }
+        let _ = writeln!(out, "\n## Sect. {id} {title}\n");
+        out.push_str(
+            "| item | verdict | claim | against | difference | corrected | enters | finding |\n",
+        );
+        out.push_str("|---|---|---|---|---|---|---|---|\n");
+        for r in &mine {
+            let _ = writeln!(
+                out,
+                "| {} | {} | {} | {} | {} | {} | {} | {} |",
+                cell(r.item),
+                status_word(r.status),
+                cell(r.claim),
+                cell(r.against),
+                number(r.difference),
+                number(r.residual),
+                cell(r.enters),
+                cell(&r.finding)
+            );
+        }
+        for r in mine.iter().filter(|r| !r.models.is_empty()) {
+            let _ = writeln!(out, "\n{}:\n", r.item);
+            for m in &r.models {
+                let _ = writeln!(
+                    out,
+                    "- {}: {} ({:.1e})",
+                    m.model,
+                    cell(&verdict_text(&m.verdict)),
+                    m.measure
+                );
+            }
+        }
+    }
+    let c = counts(rows);
+    let _ = writeln!(
+        out,
+        "\n{} rows: {} agree, {} differ (explained), {} unexplained, {} not checkable, {} definitions",
+        rows.len(),
+        c.agree,
+        c.differ,
+        c.unexplained,
+        c.not_checkable,
+        c.definitions
+    );
+    out
+}
+
+/// The report as JSON for tools: `{"rows": [...], "counts": {...}}`, every field of [`Row`]
+/// (non-finite numbers as null).
+pub fn chapter_json(rows: &[Row]) -> serde_json::Value {
+    use serde_json::{json, Value};
+    let number = |x: f64| if x.is_finite() { json!(x) } else { Value::Null };
+    let units = |u: Units| match u {
+        Units::NotTested => Value::Null,
+        Units::Consistent => json!("consistent"),
+        Units::Inconsistent => json!("inconsistent"),
+    };
+    let rows_json: Vec<Value> = rows
+        .iter()
+        .map(|r| {
+            json!({
+                "section": r.section,
+                "item": r.item,
+                "claim": r.claim,
+                "against": r.against,
+                "status": status_word(r.status).to_lowercase(),
+                "difference": number(r.difference),
+                "residual": number(r.residual),
+                "tolerance": number(r.tolerance),
+                "units": units(r.units),
+                "finding": r.finding,
+                "enters": r.enters,
+                "models": r.models.iter().map(|m| json!({
+                    "model": m.model,
+                    "verdict": match &m.verdict {
+                        Verdict::Holds => "holds",
+                        Verdict::HoldsIf(_) => "holds if",
+                        Verdict::Fails(_) => "fails",
+                    },
+                    "detail": verdict_text(&m.verdict),
+                    "measure": number(m.measure),
+                })).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    let c = counts(rows);
+    json!({
+        "rows": rows_json,
+        "counts": {
+            "agree": c.agree,
+            "differ": c.differ,
+            "unexplained": c.unexplained,
+            "not_checkable": c.not_checkable,
+            "definitions": c.definitions,
+        },
+    })
 }

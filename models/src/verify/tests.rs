@@ -3,7 +3,7 @@
 //! themselves able to fail (a wrong hand equation, a wrong correction, an inconsistent unit).
 
 use super::report::{Row, Status, Units, Verdict};
-use super::{chapter, counts, render_chapter};
+use super::{chapter, chapter_json, counts, render_chapter, render_chapter_markdown, section};
 
 /// The report on 8 samples, built once for all the tests of this file.
 fn report() -> &'static [Row] {
@@ -218,4 +218,24 @@ fn a_difference_counts_only_when_its_correction_removes_it() {
     assert_eq!((r.status, r.enters), (Status::Agrees, ""));
     // An agreeing formula with inconsistent units is a difference.
     assert_eq!(r.with_units(Units::Inconsistent).status, Status::Differs);
+}
+
+#[test]
+fn markdown_and_json_carry_every_row_and_a_section_can_be_selected() {
+    let rows = report();
+    let md = render_chapter_markdown(rows);
+    // One table line per row, plus the two header lines per section.
+    let table_lines = md.lines().filter(|l| l.starts_with("| ")).count();
+    assert_eq!(table_lines, rows.len() + 6, "{md}");
+    assert!(md.contains("| 3.20 | DIFFERS |"), "{md}");
+    let json = chapter_json(rows);
+    assert_eq!(json["rows"].as_array().map(Vec::len), Some(rows.len()));
+    assert_eq!(json["counts"]["unexplained"], 0);
+    let r320 = json["rows"].as_array().unwrap().iter().find(|r| r["item"] == "3.20").unwrap();
+    assert_eq!(
+        (r320["status"].as_str(), r320["units"].as_str(), r320["enters"].as_str()),
+        (Some("differs"), Some("inconsistent"), Some("3.20"))
+    );
+    let kinematics = section(rows, "3.2");
+    assert!(kinematics.iter().all(|r| r.section == "3.2") && kinematics.len() >= 22);
 }
