@@ -1,5 +1,14 @@
-//! The verification report: the full WIP's generated reduced dynamics against the chapter's
-//! hand-derived equations, equation by equation and term by term.
+//! The verification reports against Chapter 3.
+//!
+//! [`chapter`] is the whole chapter, one [`Row`] per numbered equation, remark and property,
+//! grouped by section (see [`report`] for what a row says): [`kinematics`] (Sect. 3.2),
+//! [`lagrange`] (Sects. 3.3.1–3.3.4), [`properties`] (Sect. 3.3.5), [`planar`] (Sect. 3.3.6) and
+//! [`newton_euler`] (Sect. 3.4), each against the generated models or the runtime's reference
+//! algorithms. `wip verify` prints it with [`render_chapter`].
+//!
+//! [`chapter_report`] below is the detailed term-group comparison of the final equations, which
+//! the rows of 3.78–3.80, 3.97, 3.106 and 3.107 summarise: the full WIP's generated reduced
+//! dynamics against the chapter's hand-derived equations, equation by equation and term by term.
 //!
 //! The generated side is [`FullWip`]'s `Constrained` implementation, `M̄ ν̇ + C̄ ν + Ḡ = B̄ u` with
 //! ν = (v, ω, α̇) and u = (τ_r, τ_l, d_r, d_l). The chapter's side is typed in below by hand, one
@@ -21,6 +30,21 @@
 //! hand-derived terms that explain the difference (the physics the chapter's model leaves out, or
 //! an erratum), and evaluates what is left after subtracting them: an explanation is only called
 //! confirmed when that residual is below the same tolerance.
+
+pub mod kinematics;
+pub mod lagrange;
+pub mod newton_euler;
+pub mod numeric;
+pub mod planar;
+pub mod properties;
+pub mod report;
+#[cfg(test)]
+mod tests;
+
+pub use report::{
+    chapter_json, counts, render_chapter, render_chapter_markdown, section, Counts, ModelVerdict,
+    Row, Status, Units,
+};
 
 use wip_runtime::nalgebra::{SMatrix, SVector, Vector3, Vector4, Vector6};
 use wip_runtime::Constrained;
@@ -222,6 +246,19 @@ fn compare(
     Line { equation, row, term, difference, explanation, residual, verdict }
 }
 
+/// The whole chapter's report (see [`report`]): every numbered equation, remark and property of
+/// Chapter 3, section by section, on `count` seeded samples per check (the verdicts do not depend
+/// on `count`; 8 is enough for the tests, `wip verify` uses 40).
+pub fn chapter(count: usize) -> Vec<Row> {
+    let lines = chapter_report(count);
+    let mut rows = kinematics::rows(count);
+    rows.extend(lagrange::rows(count));
+    rows.extend(properties::rows(count));
+    rows.extend(planar::rows(count, &lines));
+    rows.extend(newton_euler::rows(count, &lines));
+    rows
+}
+
 /// Builds the report on `count` seeded samples.
 pub fn chapter_report(count: usize) -> Vec<Line> {
     let samples = samples(count, 0x5eed_0003);
@@ -281,7 +318,7 @@ pub fn chapter_report(count: usize) -> Vec<Line> {
         let inertia_expl: &'static str = match eq {
             "3.79, d = half track" => "ΔI(α) ω̇ with ΔI = (m l² + I_xx − I_zz) sin²α − 2 I_xz sin α cos α: the pendulum's yaw inertia depends on its tilt; the chapter's I_p is constant",
             "3.79, d = full track" => "ΔI(α) ω̇ as above, and the wheels' yaw inertia is 2(M_w + I_w/r²)(d/2)², a quarter of 2(M_w + I_w/r²)d²: with wheels at ±d/2 (eqs. 3.3–3.5) eq. 3.79's d must be half the track",
-            _ => "ΔI(α) ω̇ as above, and the wheels' part: eq. 3.97 counts d²(M_w + I_w/r²) once, from one wheel's eqs. 3.94–3.96; two wheels at ±d/2 give twice that (erratum in the step from 3.96 to 3.97)",
+            _ => "ΔI(α) ω̇ as above, and the wheels' part: eq. 3.97 counts d²(M_w + I_w/r²) once; two wheels at ±d/2 give twice that (the algebra from 3.96 to 3.97 is right: 3.89's moment arm d and 3.91's d are different lengths, see the Sect. 3.4 rows)",
         };
         lines.push(compare(
             eq,
