@@ -11,6 +11,10 @@
 //! table plus the slots the winner added) becomes the table. Constant slots are interned in
 //! creation order, so the outcome, like the tokens, depends on the model only.
 
+// Index loops spell out the subscripts (c_ijk, L_ki, M_jk); iterator chains over several
+// parallel arrays would hide which index is which.
+#![allow(clippy::needless_range_loop)]
+
 use crate::dynamics::regressor::{LinearForm, Regressor};
 use crate::dynamics::Derived;
 use crate::schedule::{count_ops, ConstTable, Instr, Level, OpCount, Operand, Scheduler, Term};
@@ -468,9 +472,6 @@ fn christoffel_matrix(s: &mut Scheduler<'_>, c: &[Vec<Vec<Poly>>]) -> Output {
     Output::Matrix { rows: n, cols: n, entries }
 }
 
-/// A program for an expanded reduced function, and whether it reads ν.
-type Build<'a> = Box<dyn Fn(&mut Scheduler<'_>) -> Output + 'a>;
-
 /// Multiplications and additions of a dense `r × inner` by `inner × c` product.
 fn dense_product(r: usize, inner: usize, c: usize) -> OpCount {
     OpCount { mul: r * inner * c, add: r * inner.saturating_sub(1) * c, div: 0, trig: 0 }
@@ -764,115 +765,51 @@ fn plan_constrained(plan: &mut Plan, consts: &mut ConstTable, d: &Derived) {
             _ => sum_ops(&[s_ops, plan.ops("input_matrix"), dense_product(k, n, inputs)]),
         }
     };
-    let reduced = c.reduced.as_ref();
-    let list: Vec<(&'static str, Composition, Option<(bool, Build<'_>)>)> = vec![
-        (
-            "reduced_mass_matrix",
-            Composition::ReducedMassMatrix,
-            reduced.map(|r| {
-                (
-                    false,
-                    Box::new(move |s: &mut Scheduler<'_>| matrix(s, &r.mass_matrix, k))
-                        as Build<'_>,
-                )
-            }),
-        ),
-        (
-            "reduced_coriolis_matrix",
-            Composition::ReducedCoriolisMatrix,
-            reduced.map(|r| {
-                (
-                    true,
-                    Box::new(move |s: &mut Scheduler<'_>| matrix(s, &r.coriolis_matrix, k))
-                        as Build<'_>,
-                )
-            }),
-        ),
-        (
-            "reduced_coriolis_vector",
-            Composition::ReducedCoriolisVector,
-            reduced.map(|r| {
-                (
-                    true,
-                    Box::new(move |s: &mut Scheduler<'_>| vector_sum(s, &[&r.coriolis_vector]))
-                        as Build<'_>,
-                )
-            }),
-        ),
-        (
-            "reduced_gravity",
-            Composition::ReducedGravity,
-            reduced.map(|r| {
-                (
-                    false,
-                    Box::new(move |s: &mut Scheduler<'_>| vector_sum(s, &[&r.gravity]))
-                        as Build<'_>,
-                )
-            }),
-        ),
-        (
-            "reduced_nonlinear_effects",
-            Composition::ReducedNonlinearEffects,
-            reduced.map(|r| {
-                (
-                    true,
-                    Box::new(move |s: &mut Scheduler<'_>| {
-                        vector_sum(s, &[&r.coriolis_vector, &r.gravity])
-                    }) as Build<'_>,
-                )
-            }),
-        ),
+    let reduced_functions = [
+        ("reduced_mass_matrix", Composition::ReducedMassMatrix),
+        ("reduced_coriolis_matrix", Composition::ReducedCoriolisMatrix),
+        ("reduced_coriolis_vector", Composition::ReducedCoriolisVector),
+        ("reduced_gravity", Composition::ReducedGravity),
+        ("reduced_nonlinear_effects", Composition::ReducedNonlinearEffects),
+        ("reduced_input_matrix", Composition::ReducedInputMatrix),
     ];
-    let costs: Vec<OpCount> = list.iter().map(|(name, _, _)| composed(name)).collect();
-    let input_cost = composed("reduced_input_matrix");
-    for ((name, composition, expanded), cost) in list.into_iter().zip(costs) {
-        push_reduced(plan, consts, sym, n, name, composition, cost, expanded);
-    }
-    let b = &c.reduced_input_matrix;
-    let expanded: Option<(bool, Build<'_>)> = (inputs > 0)
-        .then(|| (false, Box::new(move |s: &mut Scheduler<'_>| matrix(s, b, inputs)) as Build<'_>));
-    push_reduced(
-        plan,
-        consts,
-        sym,
-        n,
-        "reduced_input_matrix",
-        Composition::ReducedInputMatrix,
-        input_cost,
-        expanded,
-    );
-}
-
-/// The cheaper of an expanded reduced function (if derived) and its composition.
-// Each argument is one independent piece of the choice; a struct would only rename them.
-#[allow(clippy::too_many_arguments)]
-fn push_reduced(
-    plan: &mut Plan,
-    consts: &mut ConstTable,
-    sym: &Sym,
-    n: usize,
-    name: &'static str,
-    composition: Composition,
-    composed_ops: OpCount,
-    expanded: Option<(bool, Build<'_>)>,
-) {
-    let expanded = expanded.map(|(reads_nu, build)| {
-        candidate(sym, consts, Form::Expanded, reads_nu.then_some(n), |s| build(s))
-    });
-    match expanded {
-        Some(e) if e.ops.cost() <= composed_ops.cost() => {
-            let (f, table) = e.into_plan(Trait::Constrained, name, true);
-            *consts = table;
-            plan.push(f);
+    let costs: Vec<OpCount> = reduced_functions.iter().map(|(name, _)| composed(name)).collect();
+    for ((name, composition), cost) in reduced_functions.into_iter().zip(costs) {
+        // The expanded form, where S was substituted into the closed forms.
+        let expanded = match &composition {
+            Composition::ReducedInputMatrix if inputs > 0 => {
+                Some(candidate(sym, consts, Form::Expanded, None, |s| {
+                    matrix(s, &c.reduced_input_matrix, inputs)
+                }))
+            }
+            Composition::ReducedInputMatrix => None,
+            other => c.reduced.as_ref().map(|r| {
+                let reads_nu =
+                    !matches!(other, Composition::ReducedMassMatrix | Composition::ReducedGravity);
+                candidate(sym, consts, Form::Expanded, reads_nu.then_some(n), |s| match other {
+                    Composition::ReducedMassMatrix => matrix(s, &r.mass_matrix, k),
+                    Composition::ReducedCoriolisMatrix => matrix(s, &r.coriolis_matrix, k),
+                    Composition::ReducedCoriolisVector => vector_sum(s, &[&r.coriolis_vector]),
+                    Composition::ReducedGravity => vector_sum(s, &[&r.gravity]),
+                    _ => vector_sum(s, &[&r.coriolis_vector, &r.gravity]),
+                })
+            }),
+        };
+        match expanded {
+            Some(e) if e.ops.cost() <= cost.cost() => {
+                let (f, table) = e.into_plan(Trait::Constrained, name, true);
+                *consts = table;
+                plan.push(f);
+            }
+            e => plan.push(FunctionPlan {
+                owner: Trait::Constrained,
+                name,
+                form: Form::Composed,
+                compared: e.is_some(),
+                body: Body::Composed(composition),
+                ops: cost,
+            }),
         }
-        e => plan.push(FunctionPlan {
-            owner: Trait::Constrained,
-            name,
-            form: Form::Composed,
-            compared: e.is_some(),
-            body: Body::Composed(composition),
-            ops: composed_ops,
-        }),
     }
 }
 

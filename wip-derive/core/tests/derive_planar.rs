@@ -107,6 +107,8 @@ fn hand(p: &[f64], q: &[f64], qd: &[f64]) -> ([[f64; 2]; 2], [f64; 2], [f64; 2],
     )
 }
 
+// The loops spell out M[j][k] against the chapter's m_jk.
+#[allow(clippy::needless_range_loop)]
 #[test]
 fn planar_wip_matches_chapter_eqs_3_78_and_3_80() {
     let model = planar_wip();

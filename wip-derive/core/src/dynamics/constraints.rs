@@ -79,6 +79,9 @@ pub struct ConstrainedDynamics {
     pub reduced_input_matrix: Vec<Vec<Poly>>,
 }
 
+/// The expanded M and C, from which the reduced dynamics are derived in closed form.
+pub type ExpandedForms<'a> = (&'a [Vec<Poly>], &'a [Vec<Poly>]);
+
 /// The reduced dynamics in closed form (ν as velocity atoms n..n+k).
 #[derive(Debug)]
 pub struct ReducedDynamics {
@@ -363,7 +366,7 @@ pub fn derive_constraints(
     sym: &mut Sym,
     model: &Model,
     kin: &Kinematics,
-    lagrangian: Option<(&[Vec<Poly>], &[Vec<Poly>])>,
+    lagrangian: Option<ExpandedForms<'_>>,
     g: &[Poly],
     input_matrix: &[Vec<Poly>],
 ) -> Result<Option<ConstrainedDynamics>, ConstraintError> {
@@ -670,8 +673,8 @@ fn reduce(
             acc
         })
         .collect();
-    let st = transpose(&null_space);
-    let ms = mat_mul(sym, m, &null_space);
+    let st = transpose(null_space);
+    let ms = mat_mul(sym, m, null_space);
     let reduced_mass_matrix = mat_mul(sym, &st, &ms);
     let sdot: Vec<Vec<Poly>> = null_space_rate
         .iter()
@@ -682,7 +685,7 @@ fn reduce(
         .map(|r| r.iter().map(|p| substitute_velocities(sym, p, n, &qd_of_nu)).collect())
         .collect();
     let msdot = mat_mul(sym, m, &sdot);
-    let cs = mat_mul(sym, &c_sub, &null_space);
+    let cs = mat_mul(sym, &c_sub, null_space);
     let inner: Vec<Vec<Poly>> = msdot
         .iter()
         .zip(&cs)

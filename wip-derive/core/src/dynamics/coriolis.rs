@@ -144,15 +144,11 @@ fn ground_axis(sym: &mut Sym, node: &Node, world: &Transform) -> Spatial {
     match node.kind {
         ElementaryKind::Rotation => {
             let pe = cross(sym, &world.p, &e);
-            for i in 0..3 {
-                out[i] = e[i].clone();
-                out[3 + i] = pe[i].clone();
-            }
+            out[..3].clone_from_slice(&e);
+            out[3..].clone_from_slice(&pe);
         }
         ElementaryKind::Translation => {
-            for i in 0..3 {
-                out[3 + i] = e[i].clone();
-            }
+            out[3..].clone_from_slice(&e);
         }
     }
     share(sym, out)

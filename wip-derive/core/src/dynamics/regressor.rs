@@ -410,9 +410,10 @@ fn sample_recursive(
         let q: Vec<f64> = (0..n).map(|_| -2.0 + 4.0 * next()).collect();
         let qd: Vec<f64> = (0..2 * n).map(|_| -2.0 + 4.0 * next()).collect();
         let env = Env { params: &params, q: &q, qd: &qd };
-        for k in 0..n {
-            rows.push(sym.eval_many(cols.iter().map(|&p| &columns[p][k]), &env));
-        }
+        // One evaluation per sample: the rows share the recursion's intermediates.
+        let values =
+            sym.eval_many((0..n).flat_map(|k| cols.iter().map(move |&p| &columns[p][k])), &env);
+        rows.extend(values.chunks(cols.len().max(1)).map(<[f64]>::to_vec));
     }
     rows
 }

@@ -20,6 +20,10 @@
 //! };
 //! ```
 
+// Index loops spell out the subscripts (L_ki, M_jk); iterator chains over several parallel
+// arrays would hide which index is which.
+#![allow(clippy::needless_range_loop)]
+
 pub mod program;
 pub mod text;
 

@@ -9,6 +9,8 @@ use crate::sym::print::Names;
 use crate::sym::Poly;
 
 /// The derived equations as text and LaTeX.
+// The loops spell out the chapter's subscripts (M[j][k], G[k]).
+#[allow(clippy::needless_range_loop)]
 pub fn equations(model: &Model, d: &Derived, plan: &Plan) -> (String, String) {
     let params: Vec<String> = model.parameters.iter().map(|p| p.ident.to_string()).collect();
     let coords: Vec<String> = model.coordinates.iter().map(|c| c.ident.to_string()).collect();
