@@ -82,6 +82,16 @@ def table(check_path, time_path, counts_path, rounds, batches):
                 f"| {p:.0f} [{plo:.0f}–{phi:.0f}] | {piqr:.0%} | **{w / p:.2f}** "
                 f"[{min(ratios):.2f}–{max(ratios):.2f}] | {agreement[(model, quantity)]:.0e} |"
             )
+    if ("wip", MODELS[0], "chol") in medians:
+        print()
+        print("where our q̈ goes (ns, medians as above): generated M and C q̇ + G, nalgebra's Cholesky")
+        print()
+        print("| model | M | C q̇ + G | Cholesky solve | q̈ measured | Pinocchio aba |")
+        print("|---|---:|---:|---:|---:|---:|")
+        for model in MODELS:
+            m, n, c, f = (cell("wip", model, q)[0] for q in ("M", "nle", "chol", "fd"))
+            a = cell("pinocchio", model, "fd")[0]
+            print(f"| {model} | {m:.0f} | {n:.0f} | {c:.0f} | {f:.0f} | {a:.0f} |")
     print()
     print("what each row runs:")
     for quantity, ours, theirs, _ in QUANTITIES:

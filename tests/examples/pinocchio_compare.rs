@@ -25,7 +25,9 @@
 //! Timing: for each function, one warm-up pass over the pool, then `batches` passes, each timed
 //! as a whole and divided by the pool size; printed as `time wip <model> <quantity> <median>
 //! <first quartile> <third quartile>` (ns per call, over the batches). Inputs and outputs go
-//! through `black_box`; the constants are prepared once ([`Model::prepare`]).
+//! through `black_box`; the constants are prepared once ([`Model::prepare`]). Quantities: `M`,
+//! `nle` (C q̇ + G), `C`, `G`, `cv` (C q̇), `fd` (forward dynamics: `M`, `nle`, then nalgebra's
+//! Cholesky solve) and `chol` (that solve alone, on `M` and `τ − C q̇ − G` computed beforehand).
 
 use std::fmt::Write as _;
 use std::fs;
@@ -208,6 +210,18 @@ fn time<M: Model<N> + Default, const N: usize>(batches: usize) {
     time_one(name, "G", &states, batches, |s| p.gravity(&s.q));
     time_one(name, "cv", &states, batches, |s| p.coriolis_vector(&s.q, &s.qd));
     time_one(name, "fd", &states, batches, |s| forward_dynamics(&p, s));
+    // The Cholesky factorization and solve alone, on M and C q̇ + G computed beforehand: the
+    // part of "fd" that is not generated code.
+    let solves: Vec<_> = states
+        .iter()
+        .map(|s| (p.mass_matrix(&s.q), s.tau - p.nonlinear_effects(&s.q, &s.qd)))
+        .collect();
+    let mut next = 0;
+    time_one(name, "chol", &states, batches, |_| {
+        let (m, rhs) = &solves[next];
+        next = (next + 1) % solves.len();
+        Cholesky::new_unchecked(*m).solve(rhs)
+    });
 }
 
 fn counts<M: Model<N>, const N: usize>() {
