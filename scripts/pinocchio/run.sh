@@ -34,12 +34,18 @@ if [ ! -x "$pin" ] || [ "$here/pin_compare.cpp" -nt "$pin" ]; then
 fi
 
 # Both sides for the machine they run on: Pinocchio with -march=native, ours with
-# -C target-cpu=native (WIP_CPU=x86-64 for rustc's default), in a target directory of their own
-# so the flags do not invalidate the workspace's build.
+# -C target-cpu=native in a target directory of its own, so the flags do not invalidate the
+# workspace's build. WIP_CPU=default builds ours as users get it (rustc's default x86-64 target,
+# the workspace's target directory).
 cpu=${WIP_CPU:-native}
-(cd "$root" && RUSTFLAGS="-C target-cpu=$cpu" CARGO_TARGET_DIR="$out/cargo-$cpu" \
-  cargo build --release -p wip-tests --example pinocchio_compare)
-wip=$out/cargo-$cpu/release/examples/pinocchio_compare
+if [ "$cpu" = default ]; then
+  (cd "$root" && cargo build --release -p wip-tests --example pinocchio_compare)
+  wip=$target/release/examples/pinocchio_compare
+else
+  (cd "$root" && RUSTFLAGS="-C target-cpu=$cpu" CARGO_TARGET_DIR="$out/cargo-$cpu" \
+    cargo build --release -p wip-tests --example pinocchio_compare)
+  wip=$out/cargo-$cpu/release/examples/pinocchio_compare
+fi
 models="Puma560 SpatialChain6 Chain10 Chain20 Chain30"
 
 "$wip" dump "$out/data"
@@ -59,5 +65,5 @@ for round in $(seq 1 "$rounds"); do
   fi
 done
 
-echo "wip: rustc -C target-cpu=$cpu; Pinocchio: ${CXX:-g++} -O3 -march=native; $(nproc) cores; $(date -u +%F)"
+echo "wip: rustc, target-cpu $cpu; Pinocchio: ${CXX:-g++} -O3 -march=native; $(nproc) cores; $(date -u +%F)"
 python3 "$here/table.py" table "$out/check.tsv" "$out/time.tsv" "$out/counts.tsv" "$rounds" "$batches"

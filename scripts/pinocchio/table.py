@@ -99,7 +99,15 @@ def table(check_path, time_path, counts_path, rounds, batches):
     print()
     print("operation counts of the generated functions (mul / add / div / sin_cos per call):")
     print()
-    functions = sorted({f for (_, f) in counts})
+    functions = [
+        "mass_matrix",
+        "nonlinear_effects",
+        "coriolis_matrix",
+        "gravity",
+        "coriolis_vector",
+        "christoffel",
+        "constants",
+    ]
     print("| model | " + " | ".join(functions) + " |")
     print("|---|" + "---:|" * len(functions))
     for model in MODELS:
