@@ -23,10 +23,11 @@ prefix=${PINOCCHIO_PREFIX:-$(python3 -c 'import sysconfig; print(sysconfig.get_p
 [ -f "$prefix/include/pinocchio/config.hpp" ] || { echo "no Pinocchio headers under $prefix (pip install pin)" >&2; exit 1; }
 eigen=${EIGEN_INCLUDE:-/usr/include/eigen3}
 
-pin=$out/pin_compare
+march=${PIN_MARCH:-native}
+pin=$out/pin_compare-$march
 if [ ! -x "$pin" ] || [ "$here/pin_compare.cpp" -nt "$pin" ]; then
   echo "building $pin (header-only Pinocchio; a few minutes)" >&2
-  ${CXX:-g++} -std=c++17 -O3 -march=native -DNDEBUG \
+  ${CXX:-g++} -std=c++17 -O3 -march="$march" -DNDEBUG \
     -isystem "$prefix/include" -isystem "$eigen" \
     -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 \
     -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS \
@@ -65,5 +66,5 @@ for round in $(seq 1 "$rounds"); do
   fi
 done
 
-echo "wip: rustc, target-cpu $cpu; Pinocchio: ${CXX:-g++} -O3 -march=native; $(nproc) cores; $(date -u +%F)"
+echo "wip: rustc, target-cpu $cpu; Pinocchio: ${CXX:-g++} -O3 -march=$march; $(nproc) cores; $(date -u +%F)"
 python3 "$here/table.py" table "$out/check.tsv" "$out/time.tsv" "$out/counts.tsv" "$rounds" "$batches"
