@@ -16,7 +16,7 @@ QUANTITIES = [
     ("C", "coriolis_matrix", "computeCoriolisMatrix", ["coriolis_matrix"]),
     ("G", "gravity", "computeGeneralizedGravity", ["gravity"]),
     ("cv", "coriolis_vector (C q̇)", "nonLinearEffects, g = 0", ["coriolis_vector"]),
-    ("fd", "M, C q̇ + G, Cholesky", "aba", ["mass_matrix", "nonlinear_effects"]),
+    ("fd", "forward_dynamics (M, C q̇ + G, sparse LᵀDL)", "aba", ["forward_dynamics"]),
 ]
 LABELS = {"M": "M", "C": "C", "G": "G", "nle": "C q̇ + G", "cv": "C q̇", "fd": "q̈ (FD)"}
 
@@ -84,14 +84,17 @@ def table(check_path, time_path, counts_path, rounds, batches):
             )
     if ("wip", MODELS[0], "chol") in medians:
         print()
-        print("where our q̈ goes (ns, medians as above): generated M and C q̇ + G, nalgebra's Cholesky")
+        print("where our q̈ goes (ns, medians as above): generated M and C q̇ + G, then the generated")
+        print("sparse LᵀDL (forward_dynamics) or nalgebra's dense Cholesky")
         print()
-        print("| model | M | C q̇ + G | Cholesky solve | q̈ measured | Pinocchio aba |")
-        print("|---|---:|---:|---:|---:|---:|")
+        print("| model | M | C q̇ + G | dense Cholesky solve | q̈ dense | q̈ generated | Pinocchio aba |")
+        print("|---|---:|---:|---:|---:|---:|---:|")
         for model in MODELS:
-            m, n, c, f = (cell("wip", model, q)[0] for q in ("M", "nle", "chol", "fd"))
+            m, n, c, d, f = (
+                cell("wip", model, q)[0] for q in ("M", "nle", "chol", "fd_dense", "fd")
+            )
             a = cell("pinocchio", model, "fd")[0]
-            print(f"| {model} | {m:.0f} | {n:.0f} | {c:.0f} | {f:.0f} | {a:.0f} |")
+            print(f"| {model} | {m:.0f} | {n:.0f} | {c:.0f} | {d:.0f} | {f:.0f} | {a:.0f} |")
     print()
     print("what each row runs:")
     for quantity, ours, theirs, _ in QUANTITIES:

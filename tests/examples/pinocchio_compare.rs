@@ -67,7 +67,8 @@ fn pool<const N: usize>() -> Vec<State<N>> {
         .collect()
 }
 
-/// Forward dynamics with what we generate: `M` and `C q̇ + G`, then a Cholesky solve.
+/// Forward dynamics from the generated `M` and `C q̇ + G` and nalgebra's dense Cholesky solve,
+/// for comparison with the generated `forward_dynamics` (its sparse `Lᵀ D L`).
 fn forward_dynamics<M: Model<N>, const N: usize>(
     p: &Prepared<M, f64, N>,
     s: &State<N>,
@@ -164,7 +165,7 @@ fn dump<M: Model<N> + Default, const N: usize>(dir: &Path) {
         push_matrix(&mut results, "G", &p.gravity(&s.q));
         push_matrix(&mut results, "nle", &p.nonlinear_effects(&s.q, &s.qd));
         push_matrix(&mut results, "cv", &p.coriolis_vector(&s.q, &s.qd));
-        push_matrix(&mut results, "fd", &forward_dynamics(&p, s));
+        push_matrix(&mut results, "fd", &p.forward_dynamics(&s.q, &s.qd, &s.tau));
     }
     let write = |ext: &str, contents: &str| {
         let path = dir.join(format!("{}.{ext}", M::NAME));
@@ -209,9 +210,10 @@ fn time<M: Model<N> + Default, const N: usize>(batches: usize) {
     time_one(name, "C", &states, batches, |s| p.coriolis_matrix(&s.q, &s.qd));
     time_one(name, "G", &states, batches, |s| p.gravity(&s.q));
     time_one(name, "cv", &states, batches, |s| p.coriolis_vector(&s.q, &s.qd));
-    time_one(name, "fd", &states, batches, |s| forward_dynamics(&p, s));
-    // The Cholesky factorization and solve alone, on M and C q̇ + G computed beforehand: the
-    // part of "fd" that is not generated code.
+    time_one(name, "fd", &states, batches, |s| p.forward_dynamics(&s.q, &s.qd, &s.tau));
+    time_one(name, "fd_dense", &states, batches, |s| forward_dynamics(&p, s));
+    // The dense Cholesky factorization and solve alone, on M and C q̇ + G computed beforehand:
+    // the part of "fd_dense" that is not generated code.
     let solves: Vec<_> = states
         .iter()
         .map(|s| (p.mass_matrix(&s.q), s.tau - p.nonlinear_effects(&s.q, &s.qd)))

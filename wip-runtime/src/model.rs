@@ -331,6 +331,16 @@ impl<M: Model<N>, T: Scalar, const N: usize> Prepared<M, T, N> {
         M::nonlinear_effects_with(&self.constants, q, qd)
     }
 
+    /// `q̈ = M⁻¹ (τ − C q̇ − G)`; see [`Model::forward_dynamics_with`].
+    pub fn forward_dynamics(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        tau: &SVector<T, N>,
+    ) -> SVector<T, N> {
+        M::forward_dynamics_with(&self.constants, q, qd, tau)
+    }
+
     /// Joint forces `τ = M(q) q̈ + C(q, q̇) q̇ + G(q)` for a desired motion (computed torque).
     pub fn inverse_dynamics(
         &self,
