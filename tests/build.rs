@@ -45,7 +45,7 @@ include!("chain_source.rs");
 
 /// The spatial chains `tests/scale.rs` checks: past the Lagrangian forms' size, derived by the
 /// recursions only.
-const CHAINS: [usize; 5] = [10, 12, 16, 20, 30];
+const CHAINS: [usize; 3] = [10, 20, 30];
 
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");

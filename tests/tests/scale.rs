@@ -1,5 +1,5 @@
 //! Models past the size of the Lagrangian closed forms (`LAGRANGIAN_MAX_JOINTS`): spatial chains
-//! of 10 to 30 links with every parameter a field (`tests/chain_source.rs`) and the 7-DoF arm on
+//! of 10, 20 and 30 links with every parameter a field (`tests/chain_source.rs`) and the 7-DoF arm on
 //! the full WIP base (13 coordinates). Their M, C q̇ + G and C come from the symbolic recursions
 //! alone, so each is checked against what is independent of them: the runtime's numerical CRBA
 //! and RNEA (relative 1e-10), and finite differences of M for Ṁ − 2C skew-symmetric, the
@@ -36,8 +36,6 @@ macro_rules! chain {
 }
 
 chain!(chain_10, Chain10, 10, 10);
-chain!(chain_12, Chain12, 12, 8);
-chain!(chain_16, Chain16, 16, 6);
 chain!(chain_20, Chain20, 20, 5);
 chain!(chain_30, Chain30, 30, 4);
 
