@@ -31,6 +31,7 @@
 //! an erratum), and evaluates what is left after subtracting them: an explanation is only called
 //! confirmed when that residual is below the same tolerance.
 
+pub mod assumptions;
 pub mod kinematics;
 pub mod lagrange;
 pub mod newton_euler;
@@ -256,6 +257,7 @@ pub fn chapter(count: usize) -> Vec<Row> {
     rows.extend(properties::rows(count));
     rows.extend(planar::rows(count, &lines));
     rows.extend(newton_euler::rows(count, &lines));
+    rows.extend(assumptions::rows(count));
     rows
 }
 

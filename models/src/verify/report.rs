@@ -226,6 +226,10 @@ pub const SECTIONS: &[(&str, &str)] = &[
     ),
     ("3.3.6", "Dynamics of the WIP, Lagrange (eqs. 3.63–3.80)"),
     ("3.4", "Newton–Euler approach (eqs. 3.81–3.107)"),
+    (
+        "assumptions",
+        "The chapter's assumptions as a switch (PlanarWipChapter, FullWipChapter: no motor reaction on the body, no yaw)",
+    ),
 ];
 
 /// Row counts by status.

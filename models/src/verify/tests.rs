@@ -226,7 +226,7 @@ fn markdown_and_json_carry_every_row_and_a_section_can_be_selected() {
     let md = render_chapter_markdown(rows);
     // One table line per row, plus the two header lines per section.
     let table_lines = md.lines().filter(|l| l.starts_with("| ")).count();
-    assert_eq!(table_lines, rows.len() + 6, "{md}");
+    assert_eq!(table_lines, rows.len() + super::report::SECTIONS.len(), "{md}");
     assert!(md.contains("| 3.20 | DIFFERS |"), "{md}");
     let json = chapter_json(rows);
     assert_eq!(json["rows"].as_array().map(Vec::len), Some(rows.len()));
