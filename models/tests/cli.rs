@@ -1005,3 +1005,100 @@ fn a_long_run_gives_a_small_plot_and_a_full_csv() {
     let size = std::fs::metadata(dir.join("long.svg")).unwrap().len();
     assert!(size < 1_500_000, "the SVG has {size} bytes");
 }
+
+// ---------------------------------------------------------------------------------------------
+// `wip verify --json`, `--markdown`, `--section`.
+
+/// The counts on the text report's coverage line: rows, agree, differ, unexplained, not
+/// checkable, definitions.
+fn coverage_counts(text: &str) -> [usize; 6] {
+    let line = text.lines().find(|l| l.starts_with("chapter coverage:")).expect("coverage line");
+    let numbers: Vec<usize> = line
+        .split(|c: char| !c.is_ascii_digit())
+        .filter(|w| !w.is_empty())
+        .map(|w| w.parse().unwrap())
+        .collect();
+    [numbers[1], numbers[2], numbers[3], numbers[4], numbers[5], numbers[6]]
+}
+
+#[test]
+fn verify_json_has_every_row_and_the_text_reports_counts() {
+    let o = wip(&["verify", "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let json: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("valid JSON");
+    let rows = json["rows"].as_array().unwrap();
+    // 144 rows over the chapter's sections, then the assumption switch's rows.
+    let chapter = rows.iter().filter(|r| r["section"] != "assumptions").count();
+    assert_eq!(chapter, 144);
+    assert!(rows.len() > 144);
+    let count = |status: &str| rows.iter().filter(|r| r["status"] == status).count();
+    let c = &json["counts"];
+    assert_eq!(c["agree"].as_u64().unwrap() as usize, count("agrees"));
+    assert_eq!(c["differ"].as_u64().unwrap() as usize, count("differs"));
+    assert_eq!(c["unexplained"].as_u64().unwrap(), 0);
+    // Every row cites a chapter equation, remark or property number.
+    for r in rows {
+        let item = r["item"].as_str().unwrap();
+        assert!(item.contains("3."), "row without an equation number: {r}");
+    }
+    // The text report counts the same rows the same way.
+    let text = stdout(&wip(&["verify", "--samples", "1"]));
+    let [n, agree, differ, unexplained, not_checkable, definitions] = coverage_counts(&text);
+    assert_eq!(n, rows.len());
+    assert_eq!(agree, count("agrees"));
+    assert_eq!(differ, count("differs"));
+    assert_eq!(unexplained, 0);
+    assert_eq!(not_checkable, count("not checkable"));
+    assert_eq!(definitions, count("definition"));
+}
+
+#[test]
+fn verify_section_prints_only_that_sections_rows() {
+    let o = wip(&["verify", "--section", "3.2", "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let json: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let rows = json["rows"].as_array().unwrap();
+    assert!(rows.len() >= 22);
+    for r in rows {
+        assert_eq!(r["section"], "3.2");
+        // Every number cited is one of eqs. 3.1–3.22 (or Remark 3.1).
+        let item = r["item"].as_str().unwrap();
+        let cited: Vec<u32> = item
+            .split("3.")
+            .skip(1)
+            .map(|w| w.chars().take_while(char::is_ascii_digit).collect::<String>())
+            .filter(|w| !w.is_empty())
+            .map(|w| w.parse().unwrap())
+            .collect();
+        assert!(!cited.is_empty(), "{item}");
+        assert!(cited.iter().all(|&n| (1..=22).contains(&n)), "{item}");
+    }
+    let text = stdout(&wip(&["verify", "--section", "3.2"]));
+    assert!(text.contains("Sect. 3.2 "), "{text}");
+    assert!(!text.contains("Sect. 3.4 ") && !text.contains("Sect. 3.3.5 "), "{text}");
+    assert_eq!(coverage_counts(&text)[0], rows.len());
+}
+
+#[test]
+fn verify_an_unknown_section_lists_the_valid_ones() {
+    assert_rejected(
+        &["verify", "--section", "3.9"],
+        &["--section 3.9", "3.2", "3.3.1", "3.3.5", "3.3.6", "3.4", "assumptions"],
+    );
+}
+
+#[test]
+fn verify_markdown_is_one_table_per_section() {
+    let o = wip(&["verify", "--markdown"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let md = stdout(&o);
+    let headers = md.lines().filter(|l| l.starts_with("| item | verdict |")).count();
+    assert_eq!(headers, 7, "one table per section:\n{md}");
+    assert_eq!(md.lines().filter(|l| *l == "|---|---|---|---|---|---|---|---|").count(), 7);
+    let table_rows =
+        md.lines().filter(|l| l.starts_with("| ") && !l.starts_with("| item ")).count();
+    let json: serde_json::Value =
+        serde_json::from_str(&stdout(&wip(&["verify", "--json"]))).unwrap();
+    assert_eq!(table_rows, json["rows"].as_array().unwrap().len());
+    assert!(md.contains("| 3.80 (no reaction) | agrees |"), "{md}");
+}

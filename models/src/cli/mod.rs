@@ -154,6 +154,16 @@ pub struct VerifyArgs {
     /// Random states per model for the reference comparison.
     #[arg(long, value_name = "N", default_value = "50")]
     pub samples: usize,
+    /// The chapter report alone, as Markdown: one table per section.
+    #[arg(long, conflicts_with = "json")]
+    pub markdown: bool,
+    /// The chapter report alone, as JSON: `{"rows": [...], "counts": {...}}`.
+    #[arg(long)]
+    pub json: bool,
+    /// One section of the chapter report only (`3.2`, `3.3.1`, `3.3.2–3.3.4`, `3.3.5`, `3.3.6`,
+    /// `3.4`).
+    #[arg(long, value_name = "SECTION")]
+    pub section: Option<String>,
 }
 
 /// `wip identify`.
@@ -381,7 +391,7 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
             emit(&render(e.name, e.type_name, &parameters))?;
             Ok(ExitCode::SUCCESS)
         }
-        Command::Verify(args) => verify(args.samples),
+        Command::Verify(args) => verify(&args),
         Command::Identify(args) => {
             emit(&identify::run(&args)?)?;
             Ok(ExitCode::SUCCESS)
@@ -403,14 +413,48 @@ pub fn list() -> String {
 /// Most random states per model `wip verify` compares (about a minute on one core).
 const MAX_VERIFY_SAMPLES: usize = 100_000;
 
-/// `wip verify`: prints both reports; exit status 1 if anything disagrees.
-fn verify(samples: usize) -> Result<ExitCode, CliError> {
+/// `wip verify`: prints both reports; exit status 1 if anything disagrees. With `--markdown`,
+/// `--json` or `--section`, the chapter report alone (of one section), exit status 1 if one of
+/// its rows differs unexplained.
+fn verify(args: &VerifyArgs) -> Result<ExitCode, CliError> {
+    let samples = args.samples;
     if samples == 0 || samples > MAX_VERIFY_SAMPLES {
         return Err(CliError::input(format!(
             "--samples {samples}: give 1 to {MAX_VERIFY_SAMPLES} random states per model"
         )));
     }
+    let sections = crate::verify::report::SECTIONS;
+    if let Some(id) = &args.section {
+        if !sections.iter().any(|(s, _)| s == id) {
+            let valid: Vec<&str> = sections.iter().map(|(s, _)| *s).collect();
+            return Err(CliError::input(format!(
+                "--section {id}: no such section; give one of {}",
+                valid.join(", ")
+            )));
+        }
+    }
     let rows = crate::verify::chapter(40);
+    if args.markdown || args.json || args.section.is_some() {
+        let rows: Vec<crate::verify::Row> = match &args.section {
+            Some(id) => crate::verify::section(&rows, id).into_iter().cloned().collect(),
+            None => rows,
+        };
+        let text = if args.json {
+            let json = crate::verify::chapter_json(&rows);
+            format!("{}\n", serde_json::to_string_pretty(&json).expect("a JSON value prints"))
+        } else if args.markdown {
+            crate::verify::render_chapter_markdown(&rows)
+        } else {
+            crate::verify::render_chapter(&rows)
+        };
+        emit(&text)?;
+        let unexplained = crate::verify::counts(&rows).unexplained;
+        return Ok(if unexplained == 0 {
+            ExitCode::SUCCESS
+        } else {
+            ExitCode::from(error::EXIT_FAILED)
+        });
+    }
     let mut out = crate::verify::render_chapter(&rows);
     out.push('\n');
     let lines = crate::verify::chapter_report(200);
