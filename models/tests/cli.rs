@@ -1018,7 +1018,7 @@ fn coverage_counts(text: &str) -> [usize; 6] {
         .filter(|w| !w.is_empty())
         .map(|w| w.parse().unwrap())
         .collect();
-    [numbers[1], numbers[2], numbers[3], numbers[4], numbers[5], numbers[6]]
+    [numbers[0], numbers[1], numbers[2], numbers[3], numbers[4], numbers[5]]
 }
 
 #[test]
