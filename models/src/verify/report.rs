@@ -232,6 +232,16 @@ pub const SECTIONS: &[(&str, &str)] = &[
     ),
 ];
 
+/// `Sect. 3.2` for a chapter section; the id itself for the report's own sections
+/// (`assumptions`).
+fn heading(id: &str) -> String {
+    if id.starts_with(|c: char| c.is_ascii_digit()) {
+        format!("Sect. {id}")
+    } else {
+        format!("[{id}]")
+    }
+}
+
 /// Row counts by status.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Counts {
@@ -285,7 +295,7 @@ pub fn render_chapter(rows: &[Row]) -> String {
         if section_rows.is_empty() {
             continue;
         }
-        let _ = writeln!(out, "\nSect. {section} {title}");
+        let _ = writeln!(out, "\n{} {title}", heading(section));
         for r in section_rows {
             let _ = write!(out, "  {:<14} {:<22} {}", r.item, status_word(r.status), r.claim);
             if !r.against.is_empty() {
@@ -359,7 +369,7 @@ pub fn render_chapter_markdown(rows: &[Row]) -> String {
         if mine.is_empty() {
             continue;
         }
-        let _ = writeln!(out, "\n## Sect. {id} {title}\n");
+        let _ = writeln!(out, "\n## {} {title}\n", heading(id));
         out.push_str(
             "| item | verdict | claim | against | difference | corrected | enters | finding |\n",
         );
