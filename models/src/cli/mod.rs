@@ -161,7 +161,7 @@ pub struct VerifyArgs {
     #[arg(long)]
     pub json: bool,
     /// One section of the chapter report only (`3.2`, `3.3.1`, `3.3.2–3.3.4`, `3.3.5`, `3.3.6`,
-    /// `3.4`).
+    /// `3.4`, or `assumptions`: the chapter's assumptions as model variants).
     #[arg(long, value_name = "SECTION")]
     pub section: Option<String>,
 }
@@ -440,8 +440,9 @@ fn verify(args: &VerifyArgs) -> Result<ExitCode, CliError> {
             None => rows,
         };
         let text = if args.json {
-            let json = crate::verify::chapter_json(&rows);
-            format!("{}\n", serde_json::to_string_pretty(&json).expect("a JSON value prints"))
+            let json = serde_json::to_string_pretty(&crate::verify::chapter_json(&rows))
+                .map_err(|e| CliError::failed(format!("cannot write the JSON report: {e}")))?;
+            format!("{json}\n")
         } else if args.markdown {
             crate::verify::render_chapter_markdown(&rows)
         } else {
