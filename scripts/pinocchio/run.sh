@@ -40,11 +40,11 @@ fi
 # the workspace's target directory).
 cpu=${WIP_CPU:-native}
 if [ "$cpu" = default ]; then
-  (cd "$root" && cargo build --release -p wip-tests --example pinocchio_compare)
+  (cd "$root" && cargo build --release -p wip-tests --features large-models --example pinocchio_compare)
   wip=$target/release/examples/pinocchio_compare
 else
   (cd "$root" && RUSTFLAGS="-C target-cpu=$cpu" CARGO_TARGET_DIR="$out/cargo-$cpu" \
-    cargo build --release -p wip-tests --example pinocchio_compare)
+    cargo build --release -p wip-tests --features large-models --example pinocchio_compare)
   wip=$out/cargo-$cpu/release/examples/pinocchio_compare
 fi
 models="Puma560 SpatialChain6 Chain10 Chain20 Chain30"

@@ -1,5 +1,5 @@
 //! Our side of the comparison with Pinocchio in `scripts/pinocchio/` (issue 11, item 6):
-//! `cargo run --release -p wip-tests --example pinocchio_compare -- <command>`.
+//! `cargo run --release -p wip-tests --features large-models --example pinocchio_compare -- <command>`.
 //!
 //! - `dump <dir>`: for each model writes the description Pinocchio builds its model from, the
 //!   state pool both sides time, and our results at the first states for the equality check;
@@ -41,6 +41,7 @@ use wip_runtime::{ElementaryKind, FrameArgument, Model, Prepared};
 use wip_tests::Rng;
 
 include!(concat!(env!("OUT_DIR"), "/chains.rs"));
+include!(concat!(env!("OUT_DIR"), "/large_chains.rs"));
 
 /// Size of the state pool both sides time.
 const POOL: usize = 1000;

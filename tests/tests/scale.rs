@@ -1,6 +1,8 @@
-//! Models past the size of the Lagrangian closed forms (`LAGRANGIAN_MAX_JOINTS`): spatial chains
-//! of 10, 20 and 30 links with every parameter a field (`tests/chain_source.rs`) and the 7-DoF arm on
-//! the full WIP base (13 coordinates). Their M, C q̇ + G and C come from the symbolic recursions
+//! Models past the size of the Lagrangian closed forms (`LAGRANGIAN_MAX_JOINTS`): a 10-link
+//! spatial chain with every parameter a field (`tests/chain_source.rs`) and the 7-DoF arm on the
+//! full WIP base (13 coordinates). The 20- and 30-link chains get the same checks from
+//! `cargo run --release -p wip-tests --features large-models --example scale_check` (their code takes minutes to compile
+//! at the test profile's opt-level). Their M, C q̇ + G and C come from the symbolic recursions
 //! alone, so each is checked against what is independent of them: the runtime's numerical CRBA
 //! and RNEA (relative 1e-10), and finite differences of M for Ṁ − 2C skew-symmetric, the
 //! Lagrange equations and G = ∇P; the Christoffel symbols, composed from C, against C itself.
@@ -36,8 +38,6 @@ macro_rules! chain {
 }
 
 chain!(chain_10, Chain10, 10, 10);
-chain!(chain_20, Chain20, 20, 5);
-chain!(chain_30, Chain30, 30, 4);
 
 #[test]
 fn wip_arm_agrees_with_the_reference_and_its_reduced_dynamics_compose() {
