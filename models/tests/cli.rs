@@ -114,8 +114,9 @@ fn equations_print_text_latex_and_classification() {
     let o = wip(&["equations", "--model", "planar-wip", "--latex"]);
     assert!(o.status.success());
     let out = stdout(&o);
-    assert!(out.contains("\\begin{aligned}"), "{out}");
+    assert!(out.contains("\\begin{align*}"), "{out}");
     assert!(out.contains("m l \\cos(\\alpha)"), "{out}");
+    assert!(out.is_ascii(), "{out}");
     let o = wip(&["equations", "--model", "PlanarWip"]);
     assert!(stdout(&o).contains("M[1][2] = m*l*cos(alpha)"), "the type name is accepted");
 }
@@ -140,6 +141,56 @@ fn demo_runs_without_arguments() {
     assert!(o.status.success(), "{out}\n{}", stderr(&o));
     for needle in ["settling time", "peak wheel torque", "relative energy drift", "0 unexplained"] {
         assert!(out.contains(needle), "`{needle}` in\n{out}");
+    }
+}
+
+/// Runs `pdflatex` on `file` in `dir`; `None` when pdflatex is not installed.
+fn pdflatex(dir: &Path, file: &str) -> Option<Output> {
+    let run = Command::new("pdflatex")
+        .args(["-interaction=nonstopmode", "-halt-on-error", "-no-shell-escape", file])
+        .current_dir(dir)
+        .output();
+    match run {
+        Ok(o) => Some(o),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+        Err(e) => panic!("pdflatex: {e}"),
+    }
+}
+
+/// `--latex` is a fragment a minimal amsmath document inputs, `--latex-document` a document;
+/// both compile, for a small model and for the largest (the PUMA's entries are thousands of
+/// terms long, broken into lines).
+#[test]
+fn latex_output_compiles_with_pdflatex() {
+    let dir = scratch("latex");
+    for model in ["planar-wip", "full-wip", "puma560"] {
+        let fragment = wip(&["equations", "-m", model, "--latex"]);
+        assert!(fragment.status.success(), "{}", stderr(&fragment));
+        let fragment = stdout(&fragment);
+        assert!(fragment.is_ascii(), "{model}: raw Unicode");
+        let longest = fragment.lines().map(str::len).max().unwrap();
+        assert!(longest < 200, "{model}: a line of {longest} characters");
+        let document = wip(&["equations", "-m", model, "--latex-document"]);
+        assert!(document.status.success(), "{}", stderr(&document));
+        std::fs::write(dir.join(format!("{model}-fragment.tex")), &fragment).unwrap();
+        std::fs::write(
+            dir.join(format!("{model}-wrapper.tex")),
+            format!(
+                "\\documentclass{{article}}\n\\usepackage{{amsmath}}\n\\begin{{document}}\n\
+                 \\input{{{model}-fragment}}\n\\end{{document}}\n"
+            ),
+        )
+        .unwrap();
+        std::fs::write(dir.join(format!("{model}-document.tex")), stdout(&document)).unwrap();
+        for file in [format!("{model}-wrapper.tex"), format!("{model}-document.tex")] {
+            let Some(o) = pdflatex(&dir, &file) else {
+                println!("skipped: pdflatex is not on PATH (Debian: texlive-latex-base)");
+                return;
+            };
+            assert!(o.status.success(), "{file}:\n{}", stdout(&o));
+            let pdf = dir.join(file.replace(".tex", ".pdf"));
+            assert!(std::fs::read(&pdf).unwrap().starts_with(b"%PDF"), "{}", pdf.display());
+        }
     }
 }
 

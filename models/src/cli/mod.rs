@@ -9,6 +9,7 @@ pub mod catalogue;
 pub mod demo;
 pub mod error;
 pub mod identify;
+pub mod latex;
 pub mod output;
 pub mod params;
 pub mod progress;
@@ -132,9 +133,12 @@ pub struct EquationsArgs {
     /// The model (default: full-wip).
     #[arg(long, short, value_name = "NAME", value_parser = find)]
     pub model: Option<&'static Entry>,
-    /// LaTeX instead of plain text.
-    #[arg(long)]
+    /// LaTeX instead of plain text: a fragment to `\input` into a document that loads amsmath.
+    #[arg(long, conflicts_with = "latex_document")]
     pub latex: bool,
+    /// LaTeX as a standalone document that pdflatex compiles.
+    #[arg(long)]
+    pub latex_document: bool,
 }
 
 /// `wip params`.
@@ -366,12 +370,15 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
                 Some(entry) => entry,
                 None => find("full-wip").map_err(CliError::Failed)?,
             };
-            emit(&format!(
-                "{} ({})\n\n{}",
-                entry.name,
-                entry.type_name,
-                (entry.equations)(args.latex)
-            ))?;
+            let (name, type_name) = (entry.name, entry.type_name);
+            let text = if args.latex {
+                latex::fragment(name, type_name, &(entry.equations)(true))
+            } else if args.latex_document {
+                latex::document(name, type_name, &(entry.equations)(true))
+            } else {
+                format!("{name} ({type_name})\n\n{}", (entry.equations)(false))
+            };
+            emit(&text)?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Params(args) => {
