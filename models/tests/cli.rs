@@ -263,6 +263,61 @@ fn simulate_writes_csv_and_svg() {
     assert_eq!(pushed[25], 0.0, "and off after it");
 }
 
+/// The texts of an SVG: what its `<text>` elements say.
+fn svg_texts(svg: &str) -> Vec<String> {
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|t| Some(t.split_once('>')?.1.split_once("</text>")?.0.trim().to_string()))
+        .collect()
+}
+
+/// Plots for a report: one quantity per panel with its unit on the axis (torques and forces
+/// never share one), the disturbance on a panel of its own, ticks without `-0.0`, and PNG by
+/// the extension.
+#[test]
+fn plots_have_units_per_axis_and_come_as_svg_or_png() {
+    let dir = scratch("plots");
+    let run = |model: &str, file: &str| {
+        let o = wip_in(
+            &dir,
+            &["simulate", "-m", model, "--duration", "1.5", "--push", "0.5,0.1,20", "--plot", file],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+    };
+    run("full-wip", "full.svg");
+    let texts = svg_texts(&std::fs::read_to_string(dir.join("full.svg")).unwrap());
+    for label in [
+        "tilt alpha (deg)",
+        "positions (m)",
+        "velocities (m/s)",
+        "angular velocities (deg/s)",
+        "input torques (N·m)",
+        "disturbance forces (N)",
+        "time t (s)",
+    ] {
+        assert!(texts.iter().any(|t| t == label), "no axis `{label}` in {texts:?}");
+    }
+    assert!(!texts.iter().any(|t| t.contains("N·m") && t.contains("(N)")), "{texts:?}");
+    let negative_zero = |t: &String| {
+        t.strip_prefix('-')
+            .is_some_and(|r| !r.is_empty() && r.chars().all(|c| c == '0' || c == '.'))
+    };
+    assert!(!texts.iter().any(negative_zero), "a tick reads -0: {texts:?}");
+    // A model whose push enters through the controlled inputs: the push on its own panel, and
+    // torques and forces apart.
+    run("telescoping-wip", "tele.svg");
+    let texts = svg_texts(&std::fs::read_to_string(dir.join("tele.svg")).unwrap());
+    for label in ["input torques (N·m)", "input forces (N)", "disturbance (push) (N)"] {
+        assert!(texts.iter().any(|t| t == label), "no axis `{label}` in {texts:?}");
+    }
+    assert!(!texts.iter().any(negative_zero), "a tick reads -0: {texts:?}");
+    run("planar-wip", "run.PNG");
+    let png = std::fs::read(dir.join("run.PNG")).unwrap();
+    assert!(png.starts_with(b"\x89PNG\r\n\x1a\n"), "the PNG signature");
+    assert!(png.len() > 10_000, "a picture, not an empty image: {} bytes", png.len());
+    assert!(leftovers(&dir, &["full.svg", "tele.svg", "run.PNG"]).is_empty());
+}
+
 #[test]
 fn simulate_every_model_with_every_integrator_that_applies() {
     for model in [
@@ -523,7 +578,10 @@ fn bad_states_and_numbers_are_rejected() {
         &["simulate", "-m", "planar-wip", "--rtol", "0", "--atol", "0"],
         &["not both zero"],
     );
-    assert_rejected(&["simulate", "-m", "planar-wip", "--plot", "run.png"], &["only SVG"]);
+    assert_rejected(
+        &["simulate", "-m", "planar-wip", "--plot", "run.pdf"],
+        &["`*.svg` or `*.png`"],
+    );
     assert_rejected(
         &["simulate", "-m", "double-pendulum-wip", "--controller", "pd"],
         &["no PD gains", "use --controller lqr or none"],
@@ -578,7 +636,7 @@ fn a_fall_stops_the_run_and_keeps_what_was_computed() {
     assert!(rows.windows(2).all(|w| w[1][0] > w[0][0]), "times increase");
     let svg = std::fs::read_to_string(dir.join("run.svg")).unwrap();
     assert!(svg.trim_end().ends_with("</svg>"));
-    assert!(svg.contains("(stopped at t = 0.46"), "the plot marks the stop");
+    assert!(svg.contains("stopped at t = 0.46"), "the plot marks the stop");
     assert!(leftovers(&dir, &["run.csv", "run.svg"]).is_empty());
 
     // The inverted pendulum without a controller falls too; hanging, it has nothing to fall from.

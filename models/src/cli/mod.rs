@@ -12,6 +12,7 @@ pub mod identify;
 pub mod latex;
 pub mod output;
 pub mod params;
+pub mod plot;
 pub mod progress;
 pub mod registry;
 pub mod scenario;
@@ -122,8 +123,9 @@ pub struct SimulateArgs {
     /// Write the run as CSV: t, q…, ν…, u…, energy (and the constraint residual).
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
-    /// Plot the run as SVG: angles, positions, velocities and inputs against time.
-    #[arg(long, value_name = "FILE.svg")]
+    /// Plot the run, as SVG or PNG by the file's extension: one quantity per panel with its
+    /// unit (angles, positions, velocities, input torques and forces, the disturbance).
+    #[arg(long, value_name = "FILE.svg|FILE.png")]
     pub plot: Option<PathBuf>,
 }
 
@@ -476,20 +478,28 @@ fn verify(samples: usize) -> Result<ExitCode, CliError> {
 
 /// `wip simulate`.
 fn simulate(args: &SimulateArgs) -> Result<ExitCode, CliError> {
-    if let Some(path) = &args.plot {
-        // The name matters for a file (its viewer goes by it), not for `-`, a device or a pipe.
-        let special =
-            path.as_os_str() == "-" || std::fs::metadata(path).is_ok_and(|m| !m.is_file());
-        if !special
-            && path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref()
-                != Some("svg")
-        {
-            return Err(CliError::input(format!(
-                "--plot {}: only SVG is supported, name the file `*.svg` (or `-`)",
-                path.display()
-            )));
+    // The name matters for a file (its viewer goes by it), not for `-`, a device or a pipe,
+    // which get SVG.
+    let png = match &args.plot {
+        Some(path) => {
+            let special =
+                path.as_os_str() == "-" || std::fs::metadata(path).is_ok_and(|m| !m.is_file());
+            let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+            match extension.as_deref() {
+                _ if special => false,
+                Some("svg") => false,
+                Some("png") => true,
+                _ => {
+                    return Err(CliError::input(format!(
+                        "--plot {}: name the file `*.svg` or `*.png` (or `-` for SVG on \
+                         standard output)",
+                        path.display()
+                    )))
+                }
+            }
         }
-    }
+        None => false,
+    };
     check_sizes(args)?;
     remove_temporary_files_on_signal()?;
     let csv = args.csv.as_deref().map(|p| Output::prepare("--csv", p)).transpose()?;
@@ -568,12 +578,15 @@ fn simulate(args: &SimulateArgs) -> Result<ExitCode, CliError> {
             Termination::StepLimit { .. } => Some("step limit"),
             Termination::Failed { .. } => Some("integrator failed"),
         };
-        let svg = report
-            .trajectory
-            .to_svg(reason.map(|why| (until, why)))
-            .map_err(|e| CliError::failed(format!("cannot draw the plot: {e}")))?;
+        let stop = reason.map(|why| (until, why));
+        let image = if png {
+            report.trajectory.to_png(stop)
+        } else {
+            report.trajectory.to_svg(stop).map(String::into_bytes)
+        }
+        .map_err(|e| CliError::failed(format!("cannot draw the plot: {e}")))?;
         let name = shown(&output);
-        output.write(svg.as_bytes())?;
+        output.write(&image)?;
         written.push(name);
     }
     if let Some(ended) = ending(args.model, &report) {

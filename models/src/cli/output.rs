@@ -9,6 +9,7 @@ use std::sync::{Mutex, OnceLock};
 use plotters::prelude::*;
 
 use super::error::CliError;
+use super::scenario::Push;
 
 /// A recorded run with named columns, independent of the model's dimensions:
 /// `t, q…, ν…, u…, energy` and, for constrained models, the constraint residual `‖A(q) q̇‖`.
@@ -26,6 +27,10 @@ pub struct Trajectory {
     pub velocities: Vec<String>,
     /// Names of the inputs u: the controller's command plus a push's input-space part.
     pub inputs: Vec<String>,
+    /// Which inputs the controller commands; the others are disturbance channels.
+    pub controlled: Vec<bool>,
+    /// The scripted push, if any (plotted as the disturbance where no input carries it alone).
+    pub push: Option<Push>,
     /// Whether the rows carry a constraint-residual column.
     pub constrained: bool,
     /// One row per sample: `t, q…, ν…, u…, energy[, residual]`.
@@ -71,108 +76,42 @@ impl Trajectory {
         out
     }
 
-    /// The run as an SVG document: stacked panels of the tilt (degrees) for the balancing
-    /// models, the other angles (degrees), the lengths (m) if any, the velocities ν and the
-    /// inputs u, against time.
-    ///
-    /// A run that ended early at `stop = (t, why)` has a red line at `t` on every panel and
-    /// says why in the captions. A long run is thinned for the plot (never for the CSV) by
-    /// [`thin`], so the file stays small while every peak stays visible.
+    /// The run as an SVG document, drawn by [`plot::draw`](super::plot::draw): one panel per
+    /// physical quantity against time, a run that ended early at `stop = (t, why)` marked on
+    /// every panel. A long run is thinned for the plot (never for the CSV) by [`thin`], so the
+    /// file stays small while every peak stays visible.
     ///
     /// # Errors
     /// A message if plotters fails (it should not: it draws into a string).
     pub fn to_svg(&self, stop: Option<(f64, &str)>) -> Result<String, String> {
-        let nq = self.coordinates.len();
-        let nv = self.velocities.len();
-        let time: Vec<f64> = self.rows.iter().map(|r| r[0]).collect();
-        let column =
-            |c: usize, scale: f64| -> Vec<f64> { self.rows.iter().map(|r| r[c] * scale).collect() };
-        let mut panels: Vec<(String, Vec<Series>)> = Vec::new();
-        let degrees = 180.0 / std::f64::consts::PI;
-        if let Some(i) = self.tilt {
-            let name = &self.coordinates[i];
-            panels
-                .push((format!("tilt {name} (deg)"), vec![(name.clone(), column(1 + i, degrees))]));
-        }
-        let angles: Vec<_> = (0..nq)
-            .filter(|&i| self.angles[i] && Some(i) != self.tilt)
-            .map(|i| (self.coordinates[i].clone(), column(1 + i, degrees)))
-            .collect();
-        if !angles.is_empty() {
-            let title = if self.tilt.is_some() { "other angles (deg)" } else { "angles (deg)" };
-            panels.push((title.into(), angles));
-        }
-        let lengths: Vec<_> = (0..nq)
-            .filter(|&i| !self.angles[i])
-            .map(|i| (self.coordinates[i].clone(), column(1 + i, 1.0)))
-            .collect();
-        if !lengths.is_empty() {
-            panels.push(("positions (m)".into(), lengths));
-        }
-        panels.push((
-            "velocities ν".into(),
-            (0..nv).map(|i| (self.velocities[i].clone(), column(1 + nq + i, 1.0))).collect(),
-        ));
-        panels.push((
-            "inputs u".into(),
-            (0..self.inputs.len())
-                .map(|i| (self.inputs[i].clone(), column(1 + nq + nv + i, 1.0)))
-                .collect(),
-        ));
-        let (t0, t1) = match (time.first(), time.last()) {
-            (Some(&a), Some(&b)) if b > a => (a, b),
-            (Some(&a), _) => (a, a + 1.0),
-            _ => (0.0, 1.0),
-        };
-        let height = 240 * panels.len() as u32;
         let mut svg = String::new();
         {
-            let root = SVGBackend::with_string(&mut svg, (900, height)).into_drawing_area();
-            root.fill(&WHITE).map_err(|e| e.to_string())?;
-            let areas = root.split_evenly((panels.len(), 1));
-            let stop_note = stop.map_or(String::new(), |(t, why)| {
-                format!(" (stopped at t = {t:.3} s, red line: {why})")
-            });
-            for (area, (title, series)) in areas.iter().zip(&panels) {
-                let (lo, hi) = range(series.iter().flat_map(|(_, ys)| ys.iter().copied()));
-                let mut chart = ChartBuilder::on(area)
-                    .caption(format!("{}: {title}{stop_note}", self.model), ("sans-serif", 16))
-                    .margin(8)
-                    .x_label_area_size(32)
-                    .y_label_area_size(64)
-                    .build_cartesian_2d(t0..t1, lo..hi)
-                    .map_err(|e| e.to_string())?;
-                chart
-                    .configure_mesh()
-                    .x_desc("t (s)")
-                    .light_line_style(WHITE.mix(0.0))
-                    .draw()
-                    .map_err(|e| e.to_string())?;
-                if let Some((t, _)) = stop {
-                    let mark = PathElement::new([(t, lo), (t, hi)], RED.stroke_width(2));
-                    chart.draw_series(std::iter::once(mark)).map_err(|e| e.to_string())?;
-                }
-                for (k, (name, ys)) in series.iter().enumerate() {
-                    let color = Palette99::pick(k).to_rgba();
-                    chart
-                        .draw_series(LineSeries::new(thin(&time, ys), color.stroke_width(2)))
-                        .map_err(|e| e.to_string())?
-                        .label(name.clone())
-                        .legend(move |(x, y)| {
-                            PathElement::new([(x, y), (x + 16, y)], color.stroke_width(2))
-                        });
-                }
-                chart
-                    .configure_series_labels()
-                    .position(SeriesLabelPosition::UpperRight)
-                    .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK.mix(0.3))
-                    .draw()
-                    .map_err(|e| e.to_string())?;
-            }
-            root.present().map_err(|e| e.to_string())?;
+            let root =
+                SVGBackend::with_string(&mut svg, super::plot::size(self)).into_drawing_area();
+            super::plot::draw(self, stop, &root)?;
         }
         Ok(svg)
+    }
+
+    /// The same plot as a PNG image (RGB, 8 bit), text drawn with the embedded font.
+    ///
+    /// # Errors
+    /// A message if plotters or the PNG encoder fails (neither should: both work in memory).
+    pub fn to_png(&self, stop: Option<(f64, &str)>) -> Result<Vec<u8>, String> {
+        let (width, height) = super::plot::size(self);
+        let mut pixels = vec![0u8; width as usize * height as usize * 3];
+        {
+            let root = BitMapBackend::with_buffer(&mut pixels, (width, height)).into_drawing_area();
+            super::plot::draw(self, stop, &root)?;
+        }
+        let mut out = Vec::new();
+        let mut encoder = png::Encoder::new(&mut out, width, height);
+        encoder.set_color(png::ColorType::Rgb);
+        encoder.set_depth(png::BitDepth::Eight);
+        let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
+        writer.write_image_data(&pixels).map_err(|e| e.to_string())?;
+        writer.finish().map_err(|e| e.to_string())?;
+        Ok(out)
     }
 }
 
@@ -184,7 +123,7 @@ const PLOT_BUCKETS: usize = 1500;
 /// samples are cut into `PLOT_BUCKETS` runs of consecutive ones and each is drawn by its smallest
 /// and largest value in time order, so a line through them covers every peak that the full series
 /// has, at a fraction of the size (a 10⁶-sample run would otherwise make a 200 MB SVG).
-fn thin(time: &[f64], ys: &[f64]) -> Vec<(f64, f64)> {
+pub(super) fn thin(time: &[f64], ys: &[f64]) -> Vec<(f64, f64)> {
     let finite: Vec<(f64, f64)> =
         time.iter().zip(ys).filter(|(_, y)| y.is_finite()).map(|(&t, &y)| (t, y)).collect();
     if finite.len() <= 2 * PLOT_BUCKETS {
@@ -212,11 +151,8 @@ fn thin(time: &[f64], ys: &[f64]) -> Vec<(f64, f64)> {
     points
 }
 
-/// One line of a panel: its name and its values at the samples' times.
-type Series = (String, Vec<f64>);
-
 /// `[lo, hi]` covering every finite value with a 5% margin, never empty.
-fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+pub(super) fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
@@ -547,6 +483,8 @@ mod tests {
             tilt: Some(0),
             velocities: vec!["theta_dot".into()],
             inputs: vec!["tau".into()],
+            controlled: vec![true],
+            push: None,
             constrained: false,
             rows: vec![vec![0.0, 1.0, 0.0, 0.0, -5.3], vec![0.01, 0.99, -0.1, f64::NAN, -5.3]],
         }
@@ -566,6 +504,8 @@ mod tests {
     fn svg_is_a_document() {
         let svg = sample().to_svg(Some((0.01, "fell over"))).unwrap();
         assert!(svg.contains("stopped at t = 0.010 s"), "the early stop is marked");
+        assert!(svg.contains("tilt theta (deg)") && svg.contains("input torques (N·m)"));
+        assert!(!svg.contains(">-0.0<") && !svg.contains(">-0<"), "no negative zero ticks");
         assert!(svg.starts_with("<svg") || svg.starts_with("<?xml"), "{}", &svg[..40]);
         assert!(svg.contains("theta"));
     }

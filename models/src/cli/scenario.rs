@@ -633,6 +633,8 @@ where
             tilt: self.tilt,
             velocities: self.velocities.clone(),
             inputs: self.inputs.clone(),
+            controlled: self.controlled.to_vec(),
+            push,
             constrained: self.residual.is_some(),
             rows,
         }
