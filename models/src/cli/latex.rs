@@ -9,9 +9,9 @@
 
 use std::fmt::Write as _;
 
-/// Source characters per typeset line: about a text width of `article` at 10 pt, since the
-/// source of `\frac{…}{…}` and `\cos(…)` is wider than what it typesets.
-pub const LINE_BUDGET: usize = 80;
+/// Typeset characters per line (as [`visible`] counts them): a text width of `article` at 10 pt,
+/// less the label and the indent.
+pub const LINE_BUDGET: usize = 50;
 
 /// A fragment to `\input` into a document that loads `amsmath`.
 pub fn fragment(name: &str, type_name: &str, derived: &str) -> String {
@@ -73,15 +73,38 @@ fn entry(label: &str, expr: &str) -> String {
     let mut out = format!("\\begin{{align*}}\n{label} &= ");
     let mut width = 0;
     for (i, term) in terms(expr).iter().enumerate() {
-        if i > 0 && width + term.len() > LINE_BUDGET {
+        let w = visible(term);
+        if i > 0 && width + w > LINE_BUDGET {
             out.push_str("\\\\\n&\\quad ");
             width = 0;
         }
         out.push_str(term);
-        width += term.len();
+        width += w;
     }
     out.push_str("\n\\end{align*}\n");
     out
+}
+
+/// About how many characters `term` typesets: markup (braces, `^`, `_`, spaces) counts
+/// nothing, a macro (`\alpha`, `\sin`) two, so line breaks follow what the reader sees.
+fn visible(term: &str) -> usize {
+    let mut count = 0;
+    let mut chars = term.chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '\\' => {
+                let mut name = String::new();
+                while let Some(c) = chars.next_if(char::is_ascii_alphabetic) {
+                    name.push(c);
+                }
+                // `\frac` and `\dot` typeset nothing of their own.
+                count += if matches!(name.as_str(), "frac" | "dot") { 0 } else { 2 };
+            }
+            '{' | '}' | '^' | '_' | ' ' => {}
+            _ => count += 1,
+        }
+    }
+    count
 }
 
 /// `expr` split before every `+` and `-` between terms (outside braces and parentheses), each
@@ -245,7 +268,7 @@ mod tests {
         );
         let out = fragment("x", "X", &derived);
         assert!(out.is_ascii(), "{out}");
-        assert!(out.lines().all(|l| l.len() <= LINE_BUDGET + 20), "{out}");
+        assert!(out.lines().all(|l| visible(l) <= LINE_BUDGET + 20), "{out}");
         assert!(out.contains("% \\Delta* = \\nu"), "{out}");
         assert!(out.contains("&\\quad  + m_{99} l"), "{out}");
     }
