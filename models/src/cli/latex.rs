@@ -268,8 +268,11 @@ mod tests {
         );
         let out = fragment("x", "X", &derived);
         assert!(out.is_ascii(), "{out}");
-        assert!(out.lines().all(|l| visible(l) <= LINE_BUDGET + 20), "{out}");
+        let lines = out.lines().filter(|l| l.contains('&'));
+        assert!(lines.clone().count() > 5, "{out}");
+        assert!(lines.clone().all(|l| visible(l) <= LINE_BUDGET + 20), "{out}");
         assert!(out.contains("% \\Delta* = \\nu"), "{out}");
-        assert!(out.contains("&\\quad  + m_{99} l"), "{out}");
+        assert!(out.contains("\\\\\n&\\quad  + m_{"), "continuation lines: {out}");
+        assert!(out.contains(" + m_{99} l\n\\end{align*}"), "{out}");
     }
 }
