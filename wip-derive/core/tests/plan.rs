@@ -6,28 +6,8 @@ use wip_derive_core::dynamics::derive;
 use wip_derive_core::plan::{plan, Body, Composition, Form};
 use wip_derive_core::schedule::count_ops;
 
-fn models() -> Vec<syn::DeriveInput> {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/src");
-    let mut paths: Vec<_> = std::fs::read_dir(dir)
-        .expect("models/src exists")
-        .map(|e| e.expect("readable entry").path())
-        .filter(|p| p.extension().is_some_and(|e| e == "rs"))
-        .collect();
-    paths.sort();
-    let mut out = Vec::new();
-    for path in paths {
-        let source = std::fs::read_to_string(&path).expect("readable model source");
-        let file = syn::parse_file(&source).expect("model source parses");
-        for item in file.items {
-            if let syn::Item::Struct(s) = item {
-                if s.attrs.iter().any(|a| a.path().is_ident("model")) {
-                    out.push(syn::parse2(quote::ToTokens::to_token_stream(&s)).expect("struct"));
-                }
-            }
-        }
-    }
-    out
-}
+mod common;
+use common::models;
 
 /// Every program's reported counts are its own instructions' (plus, for the regressors, the
 /// final assembly, which is not an instruction), `coriolis_vector` never costs more than

@@ -7,6 +7,9 @@ use wip_derive_core::check::from_derive_input;
 use wip_derive_core::dynamics::derive;
 use wip_derive_core::sym::eval::Env;
 
+mod common;
+use common::models;
+
 /// Seeded xorshift64*, uniform in [lo, hi).
 struct Rng(u64);
 
@@ -18,29 +21,6 @@ impl Rng {
         let x = self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11;
         lo + (hi - lo) * (x as f64 / (1u64 << 53) as f64)
     }
-}
-
-fn models() -> Vec<syn::DeriveInput> {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/src");
-    let mut paths: Vec<_> = std::fs::read_dir(dir)
-        .expect("models/src exists")
-        .map(|e| e.expect("readable entry").path())
-        .filter(|p| p.extension().is_some_and(|e| e == "rs"))
-        .collect();
-    paths.sort();
-    let mut out = Vec::new();
-    for path in paths {
-        let source = std::fs::read_to_string(&path).expect("readable model source");
-        let file = syn::parse_file(&source).expect("model source parses");
-        for item in file.items {
-            if let syn::Item::Struct(s) = item {
-                if s.attrs.iter().any(|a| a.path().is_ident("model")) {
-                    out.push(syn::parse2(quote::ToTokens::to_token_stream(&s)).expect("struct"));
-                }
-            }
-        }
-    }
-    out
 }
 
 #[test]
