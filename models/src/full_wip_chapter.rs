@@ -55,10 +55,9 @@ pub struct FullWipChapter {
     pub g: f64,
 }
 
-impl Default for FullWipChapter {
-    /// The parameters of `FullWip::default()`.
-    fn default() -> Self {
-        let p = crate::FullWip::default();
+impl From<&crate::FullWip> for FullWipChapter {
+    /// The same robot with the chapter's assumption: every parameter as in `p`.
+    fn from(p: &crate::FullWip) -> Self {
         FullWipChapter {
             m_p: p.m_p,
             i_pz: p.i_pz,
@@ -75,5 +74,12 @@ impl Default for FullWipChapter {
             i_xz: p.i_xz,
             g: p.g,
         }
+    }
+}
+
+impl Default for FullWipChapter {
+    /// The parameters of `FullWip::default()`.
+    fn default() -> Self {
+        FullWipChapter::from(&crate::FullWip::default())
     }
 }

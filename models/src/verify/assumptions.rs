@@ -41,25 +41,6 @@ fn planar_chapter(p: &FullWip) -> PlanarWipChapter {
     }
 }
 
-fn full_chapter(p: &FullWip) -> FullWipChapter {
-    FullWipChapter {
-        m_p: p.m_p,
-        i_pz: p.i_pz,
-        m_w: p.m_w,
-        i_w: p.i_w,
-        i_wd: p.i_wd,
-        r: p.r,
-        d: p.d,
-        m: p.m,
-        l: p.l,
-        i_xx: p.i_xx,
-        i_m: p.i_m,
-        i_zz: p.i_zz,
-        i_xz: p.i_xz,
-        g: p.g,
-    }
-}
-
 /// The sample with ω = 0 and ω̇ = 0 (the planar motion).
 fn planar_motion(s: &Sample) -> Sample {
     let mut nu = s.nu;
@@ -90,7 +71,7 @@ fn planar_row(s: &Sample, row: usize, hand: &Hand) -> (SVector<f64, 3>, SVector<
 
 /// The full variant's reduced row (M̄ ν̇, C̄ ν + Ḡ, B̄ row) beside the chapter's.
 fn full_row(s: &Sample, row: usize, hand: &Hand) -> (SVector<f64, 6>, SVector<f64, 6>) {
-    let model = full_chapter(&s.p);
+    let model = FullWipChapter::from(&s.p);
     let m = model.reduced_mass_matrix(&s.q);
     let bias = model.reduced_coriolis_vector(&s.q, &s.nu) + model.reduced_gravity(&s.q);
     let b = model.reduced_input_matrix(&s.q);
@@ -248,7 +229,7 @@ pub fn rows(count: usize) -> Vec<Row> {
                 let b = if reaction {
                     s.p.reduced_input_matrix(&s.q)
                 } else {
-                    full_chapter(&s.p).reduced_input_matrix(&s.q)
+                    FullWipChapter::from(&s.p).reduced_input_matrix(&s.q)
                 };
                 let row: SMatrix<f64, 1, 4> = b.row(2).into_owned();
                 rel_all(&row, &SMatrix::<f64, 1, 4>::zeros())
