@@ -47,6 +47,34 @@ pub struct LinkSpec {
     pub frame: &'static [Elementary],
 }
 
+/// The limits of one coordinate's joint, as a URDF's `<limit>` gives them; ±∞ where none is
+/// given (a continuous joint has no position limits).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointLimit {
+    /// Index of the coordinate in [`Model::COORDINATES`].
+    pub coordinate: usize,
+    /// Lowest position (rad or m).
+    pub lower: f64,
+    /// Highest position (rad or m).
+    pub upper: f64,
+    /// Largest effort magnitude (N·m or N).
+    pub effort: f64,
+    /// Largest speed (rad/s or m/s).
+    pub velocity: f64,
+}
+
+impl JointLimit {
+    /// `effort` clamped to `[−self.effort, self.effort]` (torque saturation).
+    pub fn saturate(&self, effort: f64) -> f64 {
+        effort.clamp(-self.effort, self.effort)
+    }
+
+    /// `true` if `position` lies within `[lower, upper]`.
+    pub fn admits(&self, position: f64) -> bool {
+        (self.lower..=self.upper).contains(&position)
+    }
+}
+
 /// Value and derivatives of one elementary transform's argument `a(q)` at a state `(q, q̇)`.
 ///
 /// With these, `ȧ = gradient · q̇` and `ä = gradient · q̈ + convective`.
@@ -96,6 +124,9 @@ pub trait Model<const N: usize>: Sized {
     /// additions, divisions, sin_cos calls])`, counted on the emitted straight-line code
     /// (`constants` is the once-per-parameter-set part). Empty for hand-written implementations.
     const OPERATION_COUNTS: &'static [(&'static str, [usize; 4])] = &[];
+    /// Joint limits of the coordinates that have them (from a URDF's `<limit>`); empty when
+    /// the description gives none.
+    const JOINT_LIMITS: &'static [JointLimit] = &[];
 
     /// Computes the parameter-only subexpressions from the struct's fields.
     fn constants<T: Scalar>(&self) -> Self::Constants<T>;

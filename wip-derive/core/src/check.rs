@@ -88,6 +88,7 @@ pub fn check_model(cx: &Ctxt, decl: &ModelDecl) -> Option<Model> {
     let links = order_links(links?)?;
     let n = coordinates.as_ref().map_or(0, Vec::len);
     let constraints = check_constraints(cx, &scope, &decl.constraints, &links, n);
+    let limits = joint_limits(decl, coordinates.as_deref().unwrap_or(&[]));
     Some(Model {
         ident: decl.ident.clone(),
         span: decl.span,
@@ -96,7 +97,26 @@ pub fn check_model(cx: &Ctxt, decl: &ModelDecl) -> Option<Model> {
         links,
         gravity: gravity?,
         constraints: constraints?,
+        sources: decl.urdf.iter().cloned().collect(),
+        limits,
     })
+}
+
+/// The URDF's limits, by coordinate index (the URDF reader named only its own coordinates).
+fn joint_limits(decl: &ModelDecl, coordinates: &[Ident]) -> Vec<model::JointLimit> {
+    decl.limits
+        .iter()
+        .filter_map(|l| {
+            let coordinate = coordinates.iter().position(|c| *c == l.coordinate)?;
+            Some(model::JointLimit {
+                coordinate,
+                lower: l.lower,
+                upper: l.upper,
+                effort: l.effort,
+                velocity: l.velocity,
+            })
+        })
+        .collect()
 }
 
 /// Each field becomes a parameter.
@@ -114,7 +134,9 @@ fn check_parameters(cx: &Ctxt, decl: &ModelDecl) -> Option<Vec<Parameter>> {
             );
         }
         match p.ty {
-            Some(ty) => parameters.push(Parameter { ident: p.ident.clone(), ty }),
+            Some(ty) => {
+                parameters.push(Parameter { ident: p.ident.clone(), ty, folded: p.folded })
+            }
             None => complete = false,
         }
     }

@@ -27,6 +27,26 @@ pub struct Model {
     pub gravity: [Expr; 3],
     /// Velocity constraints, inputs and independent velocities (empty when there are none).
     pub constraints: Constraints,
+    /// Files the description was read from (a URDF), relative to the crate's directory: the
+    /// generated code includes them so that editing one rebuilds the crate.
+    pub sources: Vec<String>,
+    /// Position, velocity and effort limits of some coordinates (from a URDF).
+    pub limits: Vec<JointLimit>,
+}
+
+/// The limits of one coordinate's joint; ±∞ where none is given.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointLimit {
+    /// Index into [`Model::coordinates`].
+    pub coordinate: usize,
+    /// Lowest position (rad or m).
+    pub lower: f64,
+    /// Highest position.
+    pub upper: f64,
+    /// Largest effort magnitude (N·m or N).
+    pub effort: f64,
+    /// Largest speed (rad/s or m/s).
+    pub velocity: f64,
 }
 
 /// Pfaffian velocity constraints `A(q) q̇ = 0`, inputs, and the independent velocities.
@@ -104,6 +124,19 @@ pub struct Parameter {
     pub ident: Ident,
     /// The field's scalar type.
     pub ty: ScalarType,
+    /// A constant of a URDF file rather than a field: its value, written into the generated code
+    /// as a literal. Folded parameters come after the fields.
+    pub folded: Option<f64>,
+}
+
+impl Parameter {
+    /// How expressions print it: the field's name, or the folded number.
+    pub fn display_name(&self) -> String {
+        match self.folded {
+            Some(v) => format!("{v}"),
+            None => self.ident.to_string(),
+        }
+    }
 }
 
 /// The scalar types a parameter field may have.

@@ -45,6 +45,11 @@ pub const POWI: Symbol = Symbol("powi");
 /// π in expressions
 pub const PI: Symbol = Symbol("pi");
 
+/// `urdf = "robot.urdf"` in `#[model]`: the links, joints and inertias come from a URDF file.
+pub const URDF: Symbol = Symbol("urdf");
+/// `base = [trans_x(x), rot_z(psi)]` in `#[model]`: the URDF root's frame in the world.
+pub const BASE: Symbol = Symbol("base");
+
 /// `velocities(theta_r, theta_l)` or `velocities(v = .., omega = .., ..)` in `#[model]`
 pub const VELOCITIES: Symbol = Symbol("velocities");
 /// `null_space = [[..], ..]` in `#[model]`
@@ -74,7 +79,7 @@ pub const REACTION: Symbol = Symbol("reaction");
 pub const POINT: Symbol = Symbol("point");
 
 /// The keys `#[model(...)]` accepts, in the order the messages list them.
-pub const MODEL_KEYS: &[Symbol] = &[COORDINATES, GRAVITY, VELOCITIES, NULL_SPACE];
+pub const MODEL_KEYS: &[Symbol] = &[COORDINATES, GRAVITY, VELOCITIES, NULL_SPACE, URDF, BASE];
 /// The keys `#[constraint(...)]` accepts.
 pub const CONSTRAINT_KEYS: &[Symbol] = &[ROW];
 /// The keys `#[rolling(...)]` accepts.

@@ -35,7 +35,7 @@ fn diag(a: Expr, b: Expr, c: Expr) -> [[Expr; 3]; 3] {
 fn planar_wip() -> Model {
     let names = ["m_p", "m_w", "i_w", "r", "m", "l", "i_xx", "i_m", "i_zz", "g"];
     let parameters =
-        names.iter().map(|n| Parameter { ident: id(n), ty: ScalarType::F64 }).collect();
+        names.iter().map(|n| Parameter { ident: id(n), ty: ScalarType::F64, folded: None }).collect();
     let coordinates = vec![Coordinate { ident: id("x") }, Coordinate { ident: id("alpha") }];
     let x = || Expr::Coordinate(0);
     let links = vec![
@@ -88,6 +88,8 @@ fn planar_wip() -> Model {
         links,
         gravity: [num(0), num(0), Expr::Neg(Box::new(p(9)))],
         constraints: Default::default(),
+        sources: Vec::new(),
+        limits: Vec::new(),
     }
 }
 

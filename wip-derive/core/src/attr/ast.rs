@@ -30,6 +30,10 @@ pub struct ModelDecl {
     pub links: Vec<LinkDecl>,
     /// Velocity constraints, inputs and the choice of independent velocities.
     pub constraints: ConstraintsDecl,
+    /// The URDF file read, as written in `urdf = "..."` (relative to the crate's directory).
+    pub urdf: Option<String>,
+    /// Joint limits from the URDF.
+    pub limits: Vec<super::urdf::LimitDecl>,
 }
 
 /// `#[rolling]`, `#[constraint]`, `#[input]`, `velocities(...)` and `null_space = [...]`.
@@ -102,6 +106,8 @@ pub struct ParameterDecl {
     pub ident: Ident,
     /// `None` when the type is not `f64` or `f32`.
     pub ty: Option<ScalarType>,
+    /// A number of a URDF file, folded into the generated code: not a field.
+    pub folded: Option<f64>,
 }
 
 /// One `#[body(...)]`.
@@ -116,6 +122,21 @@ pub struct LinkDecl {
     pub frame: Option<Vec<ElementaryDecl>>,
     /// `mass`, `com`, `inertia` or `pseudo_inertia`; `None` when missing or conflicting.
     pub inertia: Option<InertiaDecl>,
+    /// On a body that names a URDF link: the inertial keys given, each replacing the file's.
+    pub replaced: Option<PartialInertia>,
+}
+
+/// The inertial keys of a `#[body]` that changes a URDF link: each given one replaces the file's.
+#[derive(Default)]
+pub struct PartialInertia {
+    /// `mass = ...`
+    pub mass: Option<Expr>,
+    /// `com = [..]`
+    pub com: Option<[Expr; 3]>,
+    /// `inertia = ..`
+    pub tensor: Option<TensorDecl>,
+    /// `pseudo_inertia = [..]`: replaces all three.
+    pub pseudo: Option<MatrixDecl<4>>,
 }
 
 /// One factor `rot_y(alpha)` of a frame.

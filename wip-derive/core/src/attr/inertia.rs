@@ -2,7 +2,7 @@
 
 use syn::{Attribute, Ident};
 
-use super::ast::{InertiaDecl, TensorDecl};
+use super::ast::{InertiaDecl, PartialInertia, TensorDecl};
 use super::expr::{parse_expr, parse_matrix, parse_vector3};
 use crate::ctxt::{quoted_list, Ctxt, SpanRange};
 use crate::symbol::DIAG;
@@ -64,6 +64,30 @@ pub fn parse_inertia(
     };
     let mass = parse_expr(cx, mass);
     Some(InertiaDecl::Rigid { mass, com, tensor })
+}
+
+/// The inertial keys of a `#[body]` that changes a URDF link, each on its own; `None` when it
+/// gives none (it changes the frame or parent only).
+pub fn parse_partial_inertia(cx: &Ctxt, keys: &InertiaKeys) -> Option<PartialInertia> {
+    if keys.mass.is_none() && keys.com.is_none() && keys.inertia.is_none() {
+        let (key, value) = keys.pseudo_inertia?;
+        let pseudo = parse_matrix::<4>(cx, key, value)?;
+        return Some(PartialInertia { pseudo: Some(pseudo), ..PartialInertia::default() });
+    }
+    if let Some((key, _)) = keys.pseudo_inertia {
+        cx.error_spanned_by(
+            key,
+            "`pseudo_inertia` replaces the mass, centre of mass and inertia at once: remove it or \
+             the other inertial keys",
+        );
+        return None;
+    }
+    Some(PartialInertia {
+        mass: keys.mass.map(|(_, value)| parse_expr(cx, value)),
+        com: keys.com.and_then(|(key, value)| parse_vector3(cx, key, value, "[0, 0, l]")),
+        tensor: keys.inertia.and_then(|(key, value)| parse_tensor(cx, key, value)),
+        pseudo: None,
+    })
 }
 
 /// `diag(ixx, iyy, izz)` or `[[ixx, ixy, ixz], [iyx, iyy, iyz], [izx, izy, izz]]`.

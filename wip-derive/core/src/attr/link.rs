@@ -5,7 +5,7 @@ use syn::{Attribute, Ident};
 use super::ast::{ElementaryDecl, LinkDecl};
 use super::dh;
 use super::expr::parse_expr;
-use super::inertia::{parse_inertia, InertiaKeys};
+use super::inertia::{parse_inertia, parse_partial_inertia, InertiaKeys};
 use super::{entries, value_of, Keys};
 use crate::ctxt::{did_you_mean, quoted_list, Ctxt};
 use crate::model::ElementaryKind;
@@ -13,8 +13,9 @@ use crate::symbol::{
     COM, FRAME, INERTIA, LINK, LINK_KEYS, MASS, NAME, PARENT, PSEUDO_INERTIA, TRANSFORMS,
 };
 
-/// Parses one `#[body(...)]`; missing required keys are reported here.
-pub fn parse_link(cx: &Ctxt, attr: &Attribute) -> LinkDecl {
+/// Parses one `#[body(...)]`; missing required keys are reported here, except on a body that
+/// names a link of the model's URDF (`in_urdf`): that one keeps whatever it does not give.
+pub fn parse_link(cx: &Ctxt, attr: &Attribute, in_urdf: &dyn Fn(&Ident) -> bool) -> LinkDecl {
     let mut keys_seen = Keys::default();
     let mut name = None;
     let mut parent = None;
@@ -61,6 +62,12 @@ pub fn parse_link(cx: &Ctxt, attr: &Attribute) -> LinkDecl {
         }
     }
     let described = name.as_ref().map_or_else(|| "this link".to_owned(), |n| format!("link `{n}`"));
+    let span = attr.bracket_token.span.join();
+    if let Some(name) = name.as_ref().filter(|n| in_urdf(n)) {
+        let replaced = parse_partial_inertia(cx, &keys);
+        let inertia = None;
+        return LinkDecl { span, name: Some(name.clone()), parent, frame, inertia, replaced };
+    }
     if parsed && !keys_seen.seen(NAME) && !keys_seen.suggested(NAME) {
         cx.error_spanned_by(
             attr,
@@ -79,7 +86,7 @@ pub fn parse_link(cx: &Ctxt, attr: &Attribute) -> LinkDecl {
     keys.mass_seen = keys_seen.seen(MASS) || keys_seen.suggested(MASS);
     keys.pseudo_seen = keys_seen.seen(PSEUDO_INERTIA) || keys_seen.suggested(PSEUDO_INERTIA);
     let inertia = if parsed { parse_inertia(cx, attr, &described, &keys) } else { None };
-    LinkDecl { span: attr.bracket_token.span.join(), name, parent, frame, inertia }
+    LinkDecl { span, name, parent, frame, inertia, replaced: None }
 }
 
 /// A link name: a plain identifier.
@@ -106,7 +113,7 @@ fn parse_link_name(cx: &Ctxt, key: &Ident, value: &syn::Expr) -> Option<Ident> {
 }
 
 /// `[rot_y(alpha), trans_x(l), dh(a, alpha, d, theta), ...]`; `None` if any factor is malformed.
-fn parse_frame(cx: &Ctxt, value: &syn::Expr) -> Option<Vec<ElementaryDecl>> {
+pub(super) fn parse_frame(cx: &Ctxt, value: &syn::Expr) -> Option<Vec<ElementaryDecl>> {
     let syn::Expr::Array(array) = value else {
         cx.error_spanned_by(
             value,

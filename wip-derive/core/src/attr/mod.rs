@@ -11,6 +11,7 @@ mod dh;
 mod expr;
 mod inertia;
 mod link;
+pub mod urdf;
 
 use proc_macro2::TokenStream;
 use syn::ext::IdentExt;
@@ -18,12 +19,12 @@ use syn::parse::{Parse, ParseStream};
 use syn::punctuated::Punctuated;
 use syn::{parenthesized, token, Attribute, Data, DeriveInput, Fields, Ident, Meta, Token};
 
-use self::ast::{ModelDecl, ParameterDecl};
+use self::ast::{ExprKind, LinkDecl, ModelDecl, ParameterDecl};
 use crate::ctxt::{closest, quoted_list, Ctxt, SpanRange};
 use crate::model::ScalarType;
 use crate::symbol::{
-    Symbol, CONSTRAINT, COORDINATES, GRAVITY, INPUT, LINK, MODEL, MODEL_KEYS, NULL_SPACE, ROLLING,
-    VELOCITIES,
+    Symbol, BASE, CONSTRAINT, COORDINATES, GRAVITY, INPUT, LINK, MODEL, MODEL_KEYS, NULL_SPACE,
+    ROLLING, URDF, VELOCITIES,
 };
 
 /// Parses the derive input. `None` when it is not a struct with named fields: then the
@@ -105,16 +106,24 @@ pub fn parse(cx: &Ctxt, input: &DeriveInput) -> Option<ModelDecl> {
                 ),
             );
         }
-        parameters.push(ParameterDecl { ident: field_ident.clone(), ty });
+        parameters.push(ParameterDecl { ident: field_ident.clone(), ty, folded: None });
     }
 
+    // `#[model]` first: with a URDF, a `#[body]` may name one of its links and change it.
     let mut model = ModelAttrs::default();
+    for attr in input.attrs.iter().filter(|a| a.path() == MODEL) {
+        parse_model_attr(cx, attr, &mut model);
+    }
+    let urdf = model.urdf.as_ref().and_then(|lit| urdf::read(cx, lit));
+    let urdf_links: Vec<String> = urdf
+        .iter()
+        .flat_map(|u| u.links.iter().filter_map(|l| l.name.as_ref().map(Ident::to_string)))
+        .collect();
+    let in_urdf = |name: &Ident| urdf_links.iter().any(|l| name == l);
     let mut links = Vec::new();
     for attr in &input.attrs {
-        if attr.path() == MODEL {
-            parse_model_attr(cx, attr, &mut model);
-        } else if attr.path() == LINK {
-            links.push(link::parse_link(cx, attr));
+        if attr.path() == LINK {
+            links.push(link::parse_link(cx, attr, &in_urdf));
         } else if attr.path() == CONSTRAINT {
             constraint::parse_constraint(cx, attr, &mut model.constraints);
         } else if attr.path() == ROLLING {
@@ -122,6 +131,42 @@ pub fn parse(cx: &Ctxt, input: &DeriveInput) -> Option<ModelDecl> {
         } else if attr.path() == INPUT {
             constraint::parse_input(cx, attr, &mut model.constraints);
         }
+    }
+    if model.base.is_some() && model.urdf.is_none() {
+        if let Some(attr) = model.first {
+            cx.error_spanned_by(
+                attr,
+                "`base = [...]` places a URDF's root link: without `urdf = \"...\"`, give the first \
+                 link's `frame = [...]` instead",
+            );
+        }
+    }
+    if model.urdf.is_some() {
+        // The file gives the coordinates and links (or its errors are reported instead).
+        model.seen_coordinates = true;
+    }
+    let mut coordinates = model.coordinates.take();
+    let mut gravity = model.gravity.take();
+    let mut limits = Vec::new();
+    if let Some(urdf) = urdf {
+        // The base's coordinates (if any) come first, then the joints'.
+        let mut all = coordinates.take().unwrap_or_default();
+        all.extend(urdf.coordinates);
+        coordinates = Some(all);
+        model.seen_coordinates = true;
+        if !model.seen_gravity {
+            gravity = Some(standard_gravity(model.urdf.as_ref().expect("read from it")));
+            model.seen_gravity = true;
+        }
+        for (ident, value) in urdf.constants {
+            parameters.push(ParameterDecl {
+                ident,
+                ty: Some(ScalarType::F64),
+                folded: Some(value),
+            });
+        }
+        links = merge_links(cx, urdf.links, links, model.base.take());
+        limits = urdf.limits;
     }
 
     let span = match &model.first {
@@ -153,7 +198,7 @@ pub fn parse(cx: &Ctxt, input: &DeriveInput) -> Option<ModelDecl> {
             );
         }
     }
-    if links.is_empty() {
+    if links.is_empty() && model.urdf.is_none() {
         cx.error_spanned_by(
             ident,
             format!(
@@ -167,11 +212,84 @@ pub fn parse(cx: &Ctxt, input: &DeriveInput) -> Option<ModelDecl> {
         ident: ident.clone(),
         span,
         parameters,
-        coordinates: model.coordinates,
-        gravity: model.gravity,
+        coordinates,
+        gravity,
         links,
         constraints: model.constraints,
+        urdf: model.urdf.map(|lit| lit.value()),
+        limits,
     })
+}
+
+/// `[0, 0, -9.81]`: URDF has no gravity; ROS, Pinocchio and Drake take standard gravity along −z.
+fn standard_gravity(at: &syn::LitStr) -> [ast::Expr; 3] {
+    let span = SpanRange::single(at.span());
+    let number = |text: &str| ast::Expr {
+        kind: ExprKind::Number(
+            crate::sym::Rational::parse_decimal(text).expect("a decimal"),
+            text.to_owned(),
+        ),
+        span,
+    };
+    [number("0"), number("0"), number("-9.81")]
+}
+
+/// The URDF's links changed by the `#[body]`s that name them (each key given replaces the
+/// file's), then the other `#[body]`s; `base` goes in front of the root's frame.
+fn merge_links(
+    cx: &Ctxt,
+    mut from_file: Vec<LinkDecl>,
+    written: Vec<LinkDecl>,
+    base: Option<Vec<ast::ElementaryDecl>>,
+) -> Vec<LinkDecl> {
+    if let (Some(base), Some(root)) = (base, from_file.first_mut()) {
+        let mut frame = base;
+        frame.extend(root.frame.take().unwrap_or_default());
+        root.frame = Some(frame);
+    }
+    let mut added = Vec::new();
+    for link in written {
+        let Some(target) = from_file.iter_mut().find(|l| l.name.is_some() && l.name == link.name)
+        else {
+            added.push(link);
+            continue;
+        };
+        target.span = link.span;
+        if link.parent.is_some() {
+            target.parent = link.parent;
+        }
+        if link.frame.is_some() {
+            target.frame = link.frame;
+        }
+        if link.inertia.is_some() {
+            target.inertia = link.inertia;
+        } else if let Some(replaced) = link.replaced {
+            replace_inertia(cx, target, replaced);
+        }
+    }
+    from_file.extend(added);
+    from_file
+}
+
+/// Each inertial key given replaces the URDF's value.
+fn replace_inertia(cx: &Ctxt, target: &mut LinkDecl, replaced: ast::PartialInertia) {
+    if let Some(pseudo) = replaced.pseudo {
+        target.inertia = Some(ast::InertiaDecl::Pseudo(pseudo));
+        return;
+    }
+    let Some(ast::InertiaDecl::Rigid { mass, com, tensor }) = &mut target.inertia else {
+        cx.error_at(target.span, "internal error: a URDF link without its inertia");
+        return;
+    };
+    if let Some(m) = replaced.mass {
+        *mass = m;
+    }
+    if let Some(c) = replaced.com {
+        *com = Some(c);
+    }
+    if let Some(t) = replaced.tensor {
+        *tensor = Some(t);
+    }
 }
 
 /// `f64` or `f32`, written as a plain type name.
@@ -203,6 +321,10 @@ struct ModelAttrs<'a> {
     coordinates: Option<Vec<Ident>>,
     gravity: Option<[ast::Expr; 3]>,
     constraints: ast::ConstraintsDecl,
+    /// `urdf = "robot.urdf"`
+    urdf: Option<syn::LitStr>,
+    /// `base = [...]`
+    base: Option<Vec<ast::ElementaryDecl>>,
 }
 
 /// `#[model(coordinates(x, alpha), gravity = [0, 0, -g])]`; several `#[model]`s are merged.
@@ -236,6 +358,24 @@ fn parse_model_attr<'a>(cx: &Ctxt, attr: &'a Attribute, model: &mut ModelAttrs<'
             NULL_SPACE => {
                 if let Some(value) = value_of(cx, &entry, key, "[[..], ..]") {
                     model.constraints.null_space = constraint::parse_null_space(cx, key, value);
+                }
+            }
+            // `urdf = "robot.urdf"`
+            URDF => match value_of(cx, &entry, key, "\"urdf/robot.urdf\"") {
+                Some(syn::Expr::Lit(syn::ExprLit { lit: syn::Lit::Str(lit), .. })) => {
+                    model.urdf = Some(lit.clone());
+                }
+                Some(other) => cx.error_spanned_by(
+                    other,
+                    "expected the URDF file's path as a string, relative to the crate's directory, \
+                     like `urdf = \"urdf/robot.urdf\"`",
+                ),
+                None => {}
+            },
+            // `base = [trans_x(x), rot_z(psi)]`
+            BASE => {
+                if let Some(value) = value_of(cx, &entry, key, "[trans_x(x), rot_z(psi)]") {
+                    model.base = link::parse_frame(cx, value);
                 }
             }
             _ => cx.error_spanned_by(

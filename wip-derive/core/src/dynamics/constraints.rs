@@ -12,7 +12,7 @@ use std::collections::HashMap;
 use proc_macro2::Span;
 
 use super::kinematics::Kinematics;
-use crate::model::{ConstraintRow, Model};
+use crate::model::{ConstraintRow, Model, Parameter};
 use crate::sym::eval::Env;
 use crate::sym::{Atom, Poly, Rational, Sym};
 
@@ -380,7 +380,7 @@ pub fn derive_constraints(
         return Ok(None);
     }
     let samples = Samples::new(model.parameters.len(), n);
-    let names_p: Vec<String> = model.parameters.iter().map(|p| p.ident.to_string()).collect();
+    let names_p: Vec<String> = model.parameters.iter().map(Parameter::display_name).collect();
     let names_q: Vec<String> = model.coordinates.iter().map(|c| c.ident.to_string()).collect();
     let names = crate::sym::print::Names { params: &names_p, coords: &names_q };
 

@@ -31,7 +31,7 @@ use proc_macro2::TokenStream;
 use quote::{quote, quote_spanned};
 
 use crate::dynamics::Derived;
-use crate::model::{ElementaryKind, Model, ScalarType};
+use crate::model::{ElementaryKind, Model, Parameter, ScalarType};
 use crate::plan::{Body, Composition, FunctionPlan, Plan};
 use crate::sym::print::Names;
 use program::{u, Render};
@@ -84,9 +84,39 @@ pub fn emit(model: &Model, d: &Derived, plan: &Plan) -> TokenStream {
         })
         .collect();
 
+    let limits = model.limits.iter().map(|l| {
+        let c = u(l.coordinate);
+        let f = |v: f64| -> TokenStream {
+            if v == f64::INFINITY {
+                quote!(f64::INFINITY)
+            } else if v == f64::NEG_INFINITY {
+                quote!(f64::NEG_INFINITY)
+            } else {
+                let v = proc_macro2::Literal::f64_suffixed(v);
+                quote!(#v)
+            }
+        };
+        let (lo, hi, e, v) = (f(l.lower), f(l.upper), f(l.effort), f(l.velocity));
+        quote!(::wip_runtime::JointLimit { coordinate: #c, lower: #lo, upper: #hi, effort: #e, velocity: #v })
+    });
+    let limits = if model.limits.is_empty() {
+        TokenStream::new()
+    } else {
+        quote!(const JOINT_LIMITS: &'static [::wip_runtime::JointLimit] = &[#(#limits),*];)
+    };
+    // Editing a source file (a URDF) rebuilds the crate: the compiler tracks included files.
+    let sources = model.sources.iter().map(|path| {
+        if std::path::Path::new(path).is_absolute() {
+            quote!(const _: &[u8] = include_bytes!(#path);)
+        } else {
+            quote!(const _: &[u8] = include_bytes!(concat!(env!("CARGO_MANIFEST_DIR"), "/", #path));)
+        }
+    });
+
     quote_spanned! {span=>
         #[allow(unused_variables, unused_parens, clippy::all)]
         const _: () = {
+            #(#sources)*
             #[automatically_derived]
             impl ::wip_runtime::Model<#nn> for #name {
                 type Constants<T: ::wip_runtime::Scalar> = [T; #k_len_lit];
@@ -97,6 +127,7 @@ pub fn emit(model: &Model, d: &Derived, plan: &Plan) -> TokenStream {
                 const EQUATIONS_TEXT: &'static str = #text;
                 const EQUATIONS_LATEX: &'static str = #latex;
                 const OPERATION_COUNTS: &'static [(&'static str, [usize; 4])] = &[#(#op_counts),*];
+                #limits
 
                 fn constants<T: ::wip_runtime::Scalar>(&self) -> [T; #k_len_lit] {
                     #constants_body
@@ -471,7 +502,7 @@ fn emit_regressor(
     let yb_body = body("base_regressor");
     let p_body = body("standard_parameters");
     let b_body = body("base_parameters");
-    let params: Vec<String> = model.parameters.iter().map(|p| p.ident.to_string()).collect();
+    let params: Vec<String> = model.parameters.iter().map(Parameter::display_name).collect();
     let coords: Vec<String> = model.coordinates.iter().map(|c| c.ident.to_string()).collect();
     let names = Names { params: &params, coords: &coords };
     let base_names = text::combination_names(sym, &names, reg, &y.base);
@@ -541,15 +572,17 @@ fn emit_regressor(
 /// `impl Parameters`: the fields by index.
 fn emit_parameters(model: &Model) -> TokenStream {
     let name = &model.ident;
-    let names: Vec<String> = model.parameters.iter().map(|p| p.ident.to_string()).collect();
-    let get = model.parameters.iter().enumerate().map(|(i, p)| {
+    // Only the fields: a URDF's folded numbers are not parameters one can set.
+    let fields: Vec<&Parameter> = model.parameters.iter().filter(|p| p.folded.is_none()).collect();
+    let names: Vec<String> = fields.iter().map(|p| p.display_name()).collect();
+    let get = fields.iter().enumerate().map(|(i, p)| {
         let (i, f) = (u(i), &p.ident);
         match p.ty {
             ScalarType::F64 => quote!(#i => self.#f,),
             ScalarType::F32 => quote!(#i => ::core::convert::Into::<f64>::into(self.#f),),
         }
     });
-    let set = model.parameters.iter().enumerate().map(|(i, p)| {
+    let set = fields.iter().enumerate().map(|(i, p)| {
         let (i, f) = (u(i), &p.ident);
         match p.ty {
             ScalarType::F64 => quote!(#i => self.#f = __wip_value,),

@@ -183,9 +183,13 @@ impl Render<'_> {
             }
             let id = format_ident!("__wip_p{}", i);
             let field = &p.ident;
-            let value = match p.ty {
-                ScalarType::F64 => quote!(self.#field),
-                ScalarType::F32 => quote!(::core::convert::Into::<f64>::into(self.#field)),
+            let value = match (p.folded, p.ty) {
+                (Some(v), _) => {
+                    let v = proc_macro2::Literal::f64_suffixed(v);
+                    quote!(#v)
+                }
+                (None, ScalarType::F64) => quote!(self.#field),
+                (None, ScalarType::F32) => quote!(::core::convert::Into::<f64>::into(self.#field)),
             };
             out.extend(quote!(let #id = ::wip_runtime::__private::lit::<T>(#value);));
         }

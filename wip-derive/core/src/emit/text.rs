@@ -3,7 +3,7 @@
 
 use crate::dynamics::regressor::{LinearForm, Regressor};
 use crate::dynamics::Derived;
-use crate::model::Model;
+use crate::model::{Model, Parameter};
 use crate::plan::Plan;
 use crate::sym::print::Names;
 use crate::sym::Poly;
@@ -12,7 +12,7 @@ use crate::sym::Poly;
 // The loops spell out the chapter's subscripts (M[j][k], G[k]).
 #[allow(clippy::needless_range_loop)]
 pub fn equations(model: &Model, d: &Derived, plan: &Plan) -> (String, String) {
-    let params: Vec<String> = model.parameters.iter().map(|p| p.ident.to_string()).collect();
+    let params: Vec<String> = model.parameters.iter().map(Parameter::display_name).collect();
     let coords: Vec<String> = model.coordinates.iter().map(|c| c.ident.to_string()).collect();
     let names = Names { params: &params, coords: &coords };
     let sym = &d.sym;
@@ -88,7 +88,7 @@ pub fn classification_text(
     d: &Derived,
     c: &crate::dynamics::constraints::ConstrainedDynamics,
 ) -> String {
-    let params: Vec<String> = model.parameters.iter().map(|p| p.ident.to_string()).collect();
+    let params: Vec<String> = model.parameters.iter().map(Parameter::display_name).collect();
     let coords: Vec<String> = model.coordinates.iter().map(|c| c.ident.to_string()).collect();
     let names = Names { params: &params, coords: &coords };
     let sym = &d.sym;
