@@ -23,6 +23,7 @@ pub mod spatial_chain;
 pub mod telescoping_wip;
 pub mod three_link_arm;
 pub mod two_link_arm;
+pub mod urdf_wip;
 pub mod verify;
 pub mod wip_arm;
 
@@ -42,4 +43,5 @@ pub use spatial_chain::SpatialChain6;
 pub use telescoping_wip::TelescopingWip;
 pub use three_link_arm::ThreeLinkArm;
 pub use two_link_arm::TwoLinkArm;
+pub use urdf_wip::UrdfWip;
 pub use wip_arm::WipArm;

@@ -826,7 +826,9 @@ impl Declare {
     fn inertia(&mut self, body: &Body) -> InertiaDecl {
         let mass = self.number(body.mass);
         let com = body.com.map(|c| self.number(c));
-        let tensor = body.tensor.map(|row| row.map(|v| self.number(v)));
+        // Rotating and welding round each triangle differently: the mean is the symmetric tensor.
+        let t = &body.tensor;
+        let tensor = [0, 1, 2].map(|r| [0, 1, 2].map(|c| self.number((t[r][c] + t[c][r]) / 2.0)));
         InertiaDecl::Rigid {
             mass,
             com: Some(com),

@@ -382,7 +382,7 @@ pub fn derive_constraints(
     let samples = Samples::new(model.parameters.len(), n);
     let names_p: Vec<String> = model.parameters.iter().map(Parameter::display_name).collect();
     let names_q: Vec<String> = model.coordinates.iter().map(|c| c.ident.to_string()).collect();
-    let names = crate::sym::print::Names { params: &names_p, coords: &names_q };
+    let names = crate::sym::print::Names { params: &names_p, coords: &names_q, values: &[] };
 
     // A(q): explicit rows, rolling rows; drop exact repeats (two wheels on one axle share the
     // lateral row), then insist on independence.

@@ -827,7 +827,7 @@ mod tests {
     fn text(sym: &Sym, p: &Poly) -> String {
         let params = ["a".to_string(), "b".to_string()];
         let coords = ["q".to_string()];
-        sym.to_text(p, &crate::sym::print::Names { params: &params, coords: &coords })
+        sym.to_text(p, &crate::sym::print::Names { params: &params, coords: &coords, values: &[] })
     }
 
     /// One row `Y = [columns]` with no acceleration or velocity terms.

@@ -503,8 +503,9 @@ fn emit_regressor(
     let p_body = body("standard_parameters");
     let b_body = body("base_parameters");
     let params: Vec<String> = model.parameters.iter().map(Parameter::display_name).collect();
+    let values: Vec<Option<f64>> = model.parameters.iter().map(|p| p.folded).collect();
     let coords: Vec<String> = model.coordinates.iter().map(|c| c.ident.to_string()).collect();
-    let names = Names { params: &params, coords: &coords };
+    let names = Names { params: &params, coords: &coords, values: &values };
     let base_names = text::combination_names(sym, &names, reg, &y.base);
     let mut regrouping =
         text::regrouping_text("base parameters of Y", (sym, &names), reg, y, &base_names);

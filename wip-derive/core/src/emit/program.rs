@@ -162,6 +162,61 @@ impl Render<'_> {
         out
     }
 
+    /// The outputs of a parameter-level program that reads no field, only numbers (folded
+    /// parameters, literals and π), computed now in f64 in the program's own order of
+    /// operations; `None` when it reads a field or anything of the state.
+    pub fn folded_values(&self, instrs: &[Instr], outputs: &[Operand]) -> Option<Vec<f64>> {
+        let mut locals: Vec<f64> = Vec::new();
+        let read = |op: Operand, locals: &[f64]| -> Option<f64> {
+            match op {
+                Operand::Lit(r) => Some(r.to_f64()),
+                Operand::Param(i) => self.model.parameters[i].folded,
+                Operand::Pi => Some(core::f64::consts::PI),
+                Operand::Local(i) => locals.get(i).copied().filter(|v| !v.is_nan()),
+                Operand::Const(_) | Operand::Q(_) | Operand::Qd(_) | Operand::Nu(_) => None,
+            }
+        };
+        let set = |locals: &mut Vec<f64>, i: usize, v: f64| {
+            if locals.len() <= i {
+                locals.resize(i + 1, f64::NAN);
+            }
+            locals[i] = v;
+        };
+        for instr in instrs {
+            match instr {
+                Instr::Mul { dst, a, b } => {
+                    let v = read(*a, &locals)? * read(*b, &locals)?;
+                    set(&mut locals, *dst, v);
+                }
+                Instr::Recip { dst, a } => {
+                    let v = 1.0 / read(*a, &locals)?;
+                    set(&mut locals, *dst, v);
+                }
+                Instr::SinCos { sin, cos, arg } => {
+                    let (s, c) = read(*arg, &locals)?.sin_cos();
+                    set(&mut locals, *sin, s);
+                    set(&mut locals, *cos, c);
+                }
+                Instr::Sum { dst, terms } => {
+                    let mut total = 0.0;
+                    for t in terms {
+                        let c = match t.coeff {
+                            Some(c) => read(c, &locals)?,
+                            None => 1.0,
+                        };
+                        let f = match t.factor {
+                            Some(f) => read(f, &locals)?,
+                            None => 1.0,
+                        };
+                        total += if t.negative { -c * f } else { c * f };
+                    }
+                    set(&mut locals, *dst, total);
+                }
+            }
+        }
+        outputs.iter().map(|&op| read(op, &locals)).collect()
+    }
+
     /// `let __wip_pN = <field>;` for the fields a parameter-level program reads.
     pub fn field_loads(&self, instrs: &[Instr], outputs: &[Operand]) -> TokenStream {
         let mut used = vec![false; self.model.parameters.len()];
@@ -266,6 +321,14 @@ impl Render<'_> {
                 self.linear_form(form, columns, *inputs)
             }
             Output::Constants(slots) => {
+                // Numbers only (a URDF's): the compiler need not fold thousands of them.
+                if let Some(values) = self.folded_values(instrs, slots) {
+                    let values = values.into_iter().map(|v| {
+                        let v = proc_macro2::Literal::f64_suffixed(v);
+                        quote!(::wip_runtime::__private::lit::<T>(#v))
+                    });
+                    return quote! { [#(#values),*] };
+                }
                 let loads = self.field_loads(instrs, slots);
                 let values = slots.iter().map(|&op| self.operand(op));
                 return quote! { #loads #code [#(#values),*] };

@@ -13,8 +13,9 @@ use crate::sym::Poly;
 #[allow(clippy::needless_range_loop)]
 pub fn equations(model: &Model, d: &Derived, plan: &Plan) -> (String, String) {
     let params: Vec<String> = model.parameters.iter().map(Parameter::display_name).collect();
+    let values: Vec<Option<f64>> = model.parameters.iter().map(|p| p.folded).collect();
     let coords: Vec<String> = model.coordinates.iter().map(|c| c.ident.to_string()).collect();
-    let names = Names { params: &params, coords: &coords };
+    let names = Names { params: &params, coords: &coords, values: &values };
     let sym = &d.sym;
     let mut text = String::new();
     let mut latex = String::new();
@@ -89,8 +90,9 @@ pub fn classification_text(
     c: &crate::dynamics::constraints::ConstrainedDynamics,
 ) -> String {
     let params: Vec<String> = model.parameters.iter().map(Parameter::display_name).collect();
+    let values: Vec<Option<f64>> = model.parameters.iter().map(|p| p.folded).collect();
     let coords: Vec<String> = model.coordinates.iter().map(|c| c.ident.to_string()).collect();
-    let names = Names { params: &params, coords: &coords };
+    let names = Names { params: &params, coords: &coords, values: &values };
     let sym = &d.sym;
     let n = d.n;
     let vec_text =

@@ -9,12 +9,32 @@ pub struct Names<'a> {
     pub params: &'a [String],
     /// Coordinate names.
     pub coords: &'a [String],
+    /// Values of parameters that are numbers (a URDF's folded constants), by index; empty or
+    /// `None` for fields. Where a term's parameter-only factors are all numbers, they print as
+    /// one number (6 significant digits), and terms that differ only there are merged.
+    pub values: &'a [Option<f64>],
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Style {
     Text,
     Latex,
+}
+
+/// `v > 0` to 6 significant digits, trailing zeros dropped: `0.0123457`, `1.5`, `2.5e-07`.
+fn significant(v: f64) -> String {
+    let exponent = v.log10().floor() as i32;
+    if (-4..6).contains(&exponent) {
+        let decimals = usize::try_from(5 - exponent).unwrap_or(0);
+        let t = format!("{v:.decimals$}");
+        if t.contains('.') {
+            t.trim_end_matches('0').trim_end_matches('.').to_owned()
+        } else {
+            t
+        }
+    } else {
+        format!("{v:.5e}")
+    }
 }
 
 fn latex_ident(name: &str) -> String {
@@ -49,6 +69,9 @@ impl Sym {
         if p.is_zero() {
             return "0".into();
         }
+        if names.values.iter().any(Option::is_some) {
+            return self.render_numeric(p, names, style);
+        }
         let mut out = String::new();
         for (i, (m, c)) in p.terms().iter().enumerate() {
             let neg = c.is_negative();
@@ -60,6 +83,60 @@ impl Sym {
                 out.push_str(if neg { " - " } else { " + " });
             }
             out.push_str(&self.render_term(m, c.abs(), names, style));
+        }
+        out
+    }
+
+    /// [`Self::render`] with the numbers' factors evaluated (see [`Names::values`]).
+    fn render_numeric(&self, p: &Poly, names: &Names<'_>, style: Style) -> String {
+        let params: Vec<f64> = (0..names.params.len())
+            .map(|i| names.values.get(i).copied().flatten().unwrap_or(f64::NAN))
+            .collect();
+        let env = super::eval::Env { params: &params, q: &[], qd: &[] };
+        let mut value_of: std::collections::HashMap<AtomId, Option<f64>> = Default::default();
+        let mut groups: std::collections::BTreeMap<Mono, f64> = Default::default();
+        for (m, c) in p.terms() {
+            let mut rest = Mono::new();
+            let mut value = c.to_f64();
+            for &(a, e) in m {
+                let v = *value_of.entry(a).or_insert_with(|| {
+                    let info = self.atom(a);
+                    // Parameter-only atoms read no state; a field reads NaN and stays symbolic.
+                    let v = info.is_parameter_only().then(|| self.eval(&self.atom_poly(a), &env));
+                    v.filter(|v| v.is_finite())
+                });
+                match v {
+                    Some(v) => value *= v.powi(e),
+                    None => rest.push((a, e)),
+                }
+            }
+            *groups.entry(rest).or_insert(0.0) += value;
+        }
+        // Rounding leaves ~1e-17 where the numbers cancel: not worth a term of its own.
+        let largest = groups.values().fold(0.0f64, |a, v| a.max(v.abs()));
+        let mut out = String::new();
+        for (m, v) in groups.into_iter().filter(|(_, v)| v.abs() > 1e-14 * largest) {
+            out.push_str(match (out.is_empty(), v < 0.0) {
+                (true, true) => "-",
+                (true, false) => "",
+                (false, true) => " - ",
+                (false, false) => " + ",
+            });
+            let number = significant(v.abs());
+            if m.is_empty() {
+                out.push_str(&number);
+            } else {
+                let rest = self.render_term(&m, Rational::ONE, names, style);
+                let sep = if style == Style::Text { "*" } else { " " };
+                if v.abs() == 1.0 {
+                    out.push_str(&rest);
+                } else {
+                    out.push_str(&format!("{number}{sep}{rest}"));
+                }
+            }
+        }
+        if out.is_empty() {
+            out.push('0');
         }
         out
     }
