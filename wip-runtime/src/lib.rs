@@ -17,6 +17,8 @@ pub mod reference;
 mod regressor;
 pub mod simulate;
 pub mod spatial;
+#[cfg(feature = "std")]
+pub mod urdf;
 
 pub use constrained::{Actuated, Constrained};
 #[cfg(feature = "std")]

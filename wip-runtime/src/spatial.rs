@@ -241,6 +241,14 @@ impl<T: Scalar> PluckerTransform<T> {
         Self { rotation: Matrix3::identity(), translation: unit::<T>(axis) * distance }
     }
 
+    /// `ᴮX_A` for a frame `B` given in `A` by the homogeneous transform `ᴬT_B = [R p; 0 1]`:
+    /// `E = Rᵀ`, `r = p` (Featherstone ch. 2, Plücker coordinate transforms). `rotation` (`R`,
+    /// `B`'s axes in `A` coordinates) must be orthonormal with det 1; `translation` (`p`, m) is
+    /// `B`'s origin in `A` coordinates. For any rotation matrix, not only about `x`, `y`, `z`.
+    pub fn from_pose(rotation: Matrix3<T>, translation: Vector3<T>) -> Self {
+        Self { rotation: rotation.transpose(), translation }
+    }
+
     /// `ᴮX_A` for one elementary factor `E(a)` of a link frame (`ᴬT_B = E(a)`): a rotation by `a`
     /// about, or a translation by `a` along, `A`'s axis `axis`.
     ///
@@ -446,6 +454,23 @@ mod tests {
         // Rotating B by +90° about z: A's x axis is B's −y axis, so E maps (1,0,0) to (0,−1,0).
         let x = PluckerTransform::rotation_about(2, core::f64::consts::FRAC_PI_2);
         assert_relative_eq!(x.rotation * Vector3::x(), -Vector3::y(), epsilon = 1e-15);
+    }
+
+    #[test]
+    fn pose_matches_elementary_factors() {
+        // ᴬT_B = Rx(0.4)·Trans(0.2, -0.7, 0.5): the same transform as the two elementary factors.
+        let (s, c) = 0.4_f64.sin_cos();
+        let r = Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c);
+        let p = r * Vector3::new(0.2, -0.7, 0.5);
+        let elementary = PluckerTransform::translation_along(2, 0.5)
+            .compose(&PluckerTransform::translation_along(1, -0.7))
+            .compose(&PluckerTransform::translation_along(0, 0.2))
+            .compose(&PluckerTransform::rotation_about(0, 0.4));
+        assert_relative_eq!(
+            PluckerTransform::from_pose(r, p).to_matrix(),
+            elementary.to_matrix(),
+            epsilon = 1e-15
+        );
     }
 
     #[test]
