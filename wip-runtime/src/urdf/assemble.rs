@@ -284,9 +284,10 @@ pub(super) fn assemble(
                 "coordinate name `{name}` is already taken by coordinate {first}: rename one of \
                  the joints (names are sanitized to Rust identifiers, module docs item d)"
             );
+            // A clash with a base coordinate is the base's fault: the URDF alone was accepted.
             return Err(match place {
-                Some(place) => place.error(message),
-                None => UrdfError::Base { message },
+                Some(place) if first >= base.len() => place.error(message),
+                _ => UrdfError::Base { message },
             });
         }
         number[p] = coordinates.len();
