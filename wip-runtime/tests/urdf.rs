@@ -246,6 +246,12 @@ fn pendulum_matches_closed_forms() {
         let bob = pendulum.link_transform(&q, "bob").unwrap();
         assert!((bob[(1, 2)] + f64::sin(theta)).abs() <= 1e-15, "z axis turns towards −y");
     }
+    // Gravity is settable: G scales with it.
+    let moon = pendulum.clone().with_gravity(Vector3::new(0.0, 0.0, -1.62)).unwrap();
+    let (q, theta) = (v(&[0.4]), 0.4_f64);
+    let gravity = moon.gravity(&q).unwrap()[0];
+    assert!((gravity - m * 1.62 * l * theta.sin()).abs() <= 1e-13 * m * 1.62 * l);
+    assert_eq!(pendulum.name(), "pendulum");
     assert_eq!(
         pendulum.limits(),
         [JointLimits { lower: -1.0, upper: 2.0, effort: 5.0, velocity: f64::INFINITY }]
