@@ -2,9 +2,111 @@
 //! same robot written in the attribute language, and against the runtime's reference algorithms.
 
 use wip_models::{FullWip, UrdfWip};
-use wip_runtime::nalgebra::{SMatrix, SVector};
-use wip_runtime::{Constrained, JointLimit, Model};
+use wip_runtime::nalgebra::{DMatrix, DVector, SMatrix, SVector};
+use wip_runtime::urdf::UrdfRobot;
+use wip_runtime::{Constrained, ElementaryKind, JointLimit, Model};
 use wip_tests::{assert_agrees, rel_err, Rng};
+
+/// Real robots from `example-robot-data` (see `data/urdf/README.md`).
+#[derive(Model, Clone, Copy, Debug, Default)]
+#[model(urdf = "data/urdf/ur5_robot.urdf")]
+struct Ur5 {}
+
+/// Seven revolute joints and two fingers, the second a `mimic` of the first.
+#[derive(Model, Clone, Copy, Debug, Default)]
+#[model(urdf = "data/urdf/panda.urdf")]
+struct Panda {}
+
+/// Continuous joints, rpy origins with all three angles.
+#[derive(Model, Clone, Copy, Debug, Default)]
+#[model(urdf = "data/urdf/kinova.urdf")]
+struct Kinova {}
+
+/// A quadruped on a floating base: the base's six coordinates come from `base = [...]`.
+#[derive(Model, Clone, Copy, Debug, Default)]
+#[model(
+    urdf = "data/urdf/solo.urdf",
+    coordinates(base_x, base_y, base_z, base_rz, base_ry, base_rx),
+    base = [trans_x(base_x), trans_y(base_y), trans_z(base_z), rot_z(base_rz), rot_y(base_ry), rot_x(base_rx)]
+)]
+struct Solo {}
+
+/// The runtime's loader on the same file (general rotation matrices and axes, no elementary
+/// decomposition), with `base` elementary joints in front.
+fn loader(file: &str, base: &[(ElementaryKind, usize, &str)]) -> UrdfRobot {
+    let path = format!("{}/{file}", env!("CARGO_MANIFEST_DIR"));
+    let robot = UrdfRobot::from_file(&path).unwrap_or_else(|e| panic!("{e}"));
+    if base.is_empty() {
+        robot
+    } else {
+        robot.with_base(base).unwrap_or_else(|e| panic!("{e}"))
+    }
+}
+
+/// `‖a − b‖_max / ‖b‖_max`.
+fn relative(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
+    (a - b).amax() / b.amax().max(f64::MIN_POSITIVE)
+}
+
+/// The generated M, C q̇ + G, G and C q̇ against the loader's CRBA/RNEA at seeded states, to
+/// 1e-12 relative; the coordinates must be the loader's, in its order.
+fn agrees_with_loader<M: Model<N>, const N: usize>(model: &M, robot: &UrdfRobot, seed: u64) {
+    assert_eq!(M::COORDINATES.as_slice(), robot.coordinates(), "{}: coordinates", M::NAME);
+    let mut rng = Rng::new(seed);
+    let col = |v: SVector<f64, N>| DMatrix::from_column_slice(N, 1, v.as_slice());
+    let dcol = |v: DVector<f64>| DMatrix::from_column_slice(N, 1, v.as_slice());
+    for _ in 0..10 {
+        let (q, qd): (SVector<f64, N>, SVector<f64, N>) = (rng.vector(2.0), rng.vector(2.0));
+        let (dq, dqd) =
+            (DVector::from_column_slice(q.as_slice()), DVector::from_column_slice(qd.as_slice()));
+        let m = model.mass_matrix(&q);
+        let m = DMatrix::from_column_slice(N, N, m.as_slice());
+        let pairs = [
+            ("M", m, robot.mass_matrix(&dq).unwrap()),
+            (
+                "C q̇ + G",
+                col(model.nonlinear_effects(&q, &qd)),
+                dcol(robot.nonlinear_effects(&dq, &dqd).unwrap()),
+            ),
+            ("G", col(model.gravity(&q)), dcol(robot.gravity(&dq).unwrap())),
+            (
+                "C q̇",
+                col(model.coriolis_vector(&q, &qd)),
+                dcol(robot.coriolis_vector(&dq, &dqd).unwrap()),
+            ),
+        ];
+        for (what, generated, reference) in pairs {
+            let e = relative(&generated, &reference);
+            assert!(e < 1e-12, "{}: {what} differs from the loader's by {e:e}", M::NAME);
+        }
+    }
+}
+
+#[test]
+fn vendored_arms_agree_with_the_runtime_loader() {
+    agrees_with_loader(&Ur5 {}, &loader("data/urdf/ur5_robot.urdf", &[]), 0x05);
+    agrees_with_loader(&Panda {}, &loader("data/urdf/panda.urdf", &[]), 0x0a);
+    agrees_with_loader(&Kinova {}, &loader("data/urdf/kinova.urdf", &[]), 0x0c);
+    // The limits are the file's: Panda's joint 4 upper limit, the finger's travel and effort.
+    let panda = Panda::JOINT_LIMITS;
+    assert_eq!(panda.len(), 8);
+    assert_eq!((panda[3].lower, panda[3].upper), (-3.0718, -0.0698));
+    assert_eq!((panda[7].upper, panda[7].effort), (0.04, 100.0));
+}
+
+#[test]
+fn floating_base_quadruped_agrees_with_the_runtime_loader() {
+    use ElementaryKind::{Rotation, Translation};
+    let base = [
+        (Translation, 0, "base_x"),
+        (Translation, 1, "base_y"),
+        (Translation, 2, "base_z"),
+        (Rotation, 2, "base_rz"),
+        (Rotation, 1, "base_ry"),
+        (Rotation, 0, "base_rx"),
+    ];
+    agrees_with_loader(&Solo {}, &loader("data/urdf/solo.urdf", &base), 0x50);
+}
 
 /// A 2 kg arm on a hinge about y, centre of mass 0.5 m below it, I_yy = 0.02 kg·m².
 #[derive(Model, Clone, Copy, Debug, Default)]
@@ -40,6 +142,7 @@ fn off_axis_arm_agrees_with_the_reference_algorithms() {
     // The derivation against CRBA/RNEA on the same elementary description (the URDF reading
     // itself is checked against the runtime's own loader and Pinocchio elsewhere).
     assert_agrees(&OffAxis {}, 20, 0x0ff, 1e-12);
+    agrees_with_loader(&OffAxis {}, &loader("data/urdf_own/offaxis.urdf", &[]), 0x0f1);
     assert_eq!(OffAxis::COORDINATES, ["shoulder", "elbow", "slide"]);
     let names: Vec<&str> = OffAxis::LINKS.iter().map(|l| l.name).collect();
     // `tool` is welded into `lower` by its fixed joint.

@@ -25,7 +25,8 @@ pub use constrained::{Actuated, Constrained};
 pub use constrained_plant::ConstrainedPlant;
 pub use error::{Error, InertiaDefect};
 pub use model::{
-    Elementary, ElementaryKind, FrameArgument, JointLimit, LinkSpec, Model, Parameters, Prepared, Scalar,
+    Elementary, ElementaryKind, FrameArgument, JointLimit, LinkSpec, Model, Parameters, Prepared,
+    Scalar,
 };
 #[cfg(feature = "std")]
 pub use physical::check_physical;

@@ -134,9 +134,7 @@ fn check_parameters(cx: &Ctxt, decl: &ModelDecl) -> Option<Vec<Parameter>> {
             );
         }
         match p.ty {
-            Some(ty) => {
-                parameters.push(Parameter { ident: p.ident.clone(), ty, folded: p.folded })
-            }
+            Some(ty) => parameters.push(Parameter { ident: p.ident.clone(), ty, folded: p.folded }),
             None => complete = false,
         }
     }

@@ -34,8 +34,10 @@ fn diag(a: Expr, b: Expr, c: Expr) -> [[Expr; 3]; 3] {
 /// m_p, m_w, i_w, r, m, l, i_xx, i_m, i_zz, g
 fn planar_wip() -> Model {
     let names = ["m_p", "m_w", "i_w", "r", "m", "l", "i_xx", "i_m", "i_zz", "g"];
-    let parameters =
-        names.iter().map(|n| Parameter { ident: id(n), ty: ScalarType::F64, folded: None }).collect();
+    let parameters = names
+        .iter()
+        .map(|n| Parameter { ident: id(n), ty: ScalarType::F64, folded: None })
+        .collect();
     let coordinates = vec![Coordinate { ident: id("x") }, Coordinate { ident: id("alpha") }];
     let x = || Expr::Coordinate(0);
     let links = vec![

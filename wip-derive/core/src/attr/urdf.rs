@@ -189,7 +189,10 @@ impl Reader<'_> {
         if !robot.has_tag_name("robot") {
             self.error(
                 &Self::position(&doc, robot),
-                format!("the top element is `<{}>`: a URDF file has one `<robot name=\"..\">`", robot.tag_name().name()),
+                format!(
+                    "the top element is `<{}>`: a URDF file has one `<robot name=\"..\">`",
+                    robot.tag_name().name()
+                ),
             );
             return None;
         }
@@ -204,7 +207,10 @@ impl Reader<'_> {
                 continue;
             };
             if index.insert(name.to_owned(), links.len()).is_some() {
-                self.error(&at, format!("`<link name=\"{name}\">` is defined twice: rename or remove one"));
+                self.error(
+                    &at,
+                    format!("`<link name=\"{name}\">` is defined twice: rename or remove one"),
+                );
                 ok = false;
                 continue;
             }
@@ -235,7 +241,12 @@ impl Reader<'_> {
         self.check_mimics(&joints).then_some(Robot { links, joints, root })
     }
 
-    fn inertial(&self, doc: &roxmltree::Document, node: roxmltree::Node, link: &str) -> Option<Body> {
+    fn inertial(
+        &self,
+        doc: &roxmltree::Document,
+        node: roxmltree::Node,
+        link: &str,
+    ) -> Option<Body> {
         let at = Self::position(doc, node);
         let what = format!("`<inertial>` of link `{link}`");
         let pose = match node.children().find(|n| n.has_tag_name("origin")) {
@@ -255,12 +266,15 @@ impl Reader<'_> {
         }
         let tensor = match node.children().find(|n| n.has_tag_name("inertia")) {
             Some(i) => {
-                let get = |key| self.number(doc, i, key, Some(0.0));
+                let get = |key| self.number(doc, i, key, None);
                 let (xx, xy, xz) = (get("ixx")?, get("ixy")?, get("ixz")?);
                 let (yy, yz, zz) = (get("iyy")?, get("iyz")?, get("izz")?);
                 [[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]
             }
-            None => [[0.0; 3]; 3],
+            None => {
+                self.error(&at, format!("{what} has no `<inertia ixx=\"..\" ixy=\"..\" ixz=\"..\" iyy=\"..\" iyz=\"..\" izz=\"..\"/>`: add it (kg·m², about the centre of mass)"));
+                return None;
+            }
         };
         if let Some(reason) = non_physical(&tensor) {
             self.error(
@@ -312,7 +326,10 @@ impl Reader<'_> {
         };
         let link_of = |tag: &str| -> Option<usize> {
             let Some(element) = node.children().find(|n| n.has_tag_name(tag)) else {
-                self.error(&at, format!("{what} has no `<{tag} link=\"..\"/>`: name its {tag} link"));
+                self.error(
+                    &at,
+                    format!("{what} has no `<{tag} link=\"..\"/>`: name its {tag} link"),
+                );
                 return None;
             };
             let link = element.attribute("link").unwrap_or("");
@@ -351,7 +368,10 @@ impl Reader<'_> {
         let mimic = match node.children().find(|n| n.has_tag_name("mimic")) {
             Some(m) => {
                 let Some(of) = m.attribute("joint") else {
-                    self.error(&Self::position(doc, m), format!("{what}: `<mimic>` needs `joint=\"..\"`, the joint it follows"));
+                    self.error(
+                        &Self::position(doc, m),
+                        format!("{what}: `<mimic>` needs `joint=\"..\"`, the joint it follows"),
+                    );
                     return None;
                 };
                 let multiplier = self.number(doc, m, "multiplier", Some(1.0));
@@ -364,7 +384,12 @@ impl Reader<'_> {
         let limit = match node.children().find(|n| n.has_tag_name("limit")) {
             Some(l) => {
                 let get = |key, default| self.number(doc, l, key, Some(default));
-                let (lo, hi) = if kind == JointKind::Continuous { (-inf, inf) } else { (get("lower", -inf)?, get("upper", inf)?) };
+                // The URDF specification's defaults: lower = upper = 0 when `<limit>` is there.
+                let (lo, hi) = if kind == JointKind::Continuous {
+                    (-inf, inf)
+                } else {
+                    (get("lower", 0.0)?, get("upper", 0.0)?)
+                };
                 [lo, hi, get("effort", inf)?, get("velocity", inf)?]
             }
             None => [-inf, inf, inf, inf],
@@ -487,7 +512,9 @@ impl Reader<'_> {
         let mut stack = vec![root];
         while let Some(l) = stack.pop() {
             reached[l] = true;
-            stack.extend(joints.iter().filter(|j| j.parent == l && !reached[j.child]).map(|j| j.child));
+            stack.extend(
+                joints.iter().filter(|j| j.parent == l && !reached[j.child]).map(|j| j.child),
+            );
         }
         if let Some(l) = (0..links.len()).find(|&l| !reached[l]) {
             let j = parent_joint[l].expect("unreached links have a parent");
@@ -507,11 +534,23 @@ impl Reader<'_> {
             let target = joints.iter().find(|j| &j.name == of);
             let fault = match target {
                 None => Some(format!("follows `{of}`, which is not a joint of this file")),
-                Some(t) if t.mimic.is_some() => Some(format!("follows `{of}`, itself a mimic joint: follow the joint `{of}` follows")),
-                Some(t) if !matches!(t.kind, JointKind::Revolute | JointKind::Continuous | JointKind::Prismatic) => {
+                Some(t) if t.mimic.is_some() => Some(format!(
+                    "follows `{of}`, itself a mimic joint: follow the joint `{of}` follows"
+                )),
+                Some(t)
+                    if !matches!(
+                        t.kind,
+                        JointKind::Revolute | JointKind::Continuous | JointKind::Prismatic
+                    ) =>
+                {
                     Some(format!("follows `{of}`, which has no single coordinate"))
                 }
-                Some(_) if !matches!(joint.kind, JointKind::Revolute | JointKind::Continuous | JointKind::Prismatic) => {
+                Some(_)
+                    if !matches!(
+                        joint.kind,
+                        JointKind::Revolute | JointKind::Continuous | JointKind::Prismatic
+                    ) =>
+                {
                     Some("is a mimic but not revolute, continuous or prismatic".to_owned())
                 }
                 Some(_) => None,
@@ -527,11 +566,7 @@ impl Reader<'_> {
     /// The links and coordinates, fixed joints welded.
     fn declare(&self, robot: &Robot) -> Option<UrdfDecl> {
         let span = self.lit.span();
-        let mut out = Declare {
-            span,
-            constants: Vec::new(),
-            by_value: BTreeMap::new(),
-        };
+        let mut out = Declare { span, constants: Vec::new(), by_value: BTreeMap::new() };
         let mut links: Vec<LinkDecl> = Vec::new();
         let mut coordinates: Vec<Ident> = Vec::new();
         let mut limits = Vec::new();
@@ -545,7 +580,14 @@ impl Reader<'_> {
         let mut ok = true;
 
         let root_name = self.ident(&robot.links[robot.root].0, span, "link", &mut link_names)?;
-        links.push(LinkDecl { span, name: Some(root_name), parent: None, frame: Some(Vec::new()), inertia: None, replaced: None });
+        links.push(LinkDecl {
+            span,
+            name: Some(root_name),
+            parent: None,
+            frame: Some(Vec::new()),
+            inertia: None,
+            replaced: None,
+        });
         bodies.push(robot.links[robot.root].1);
         welded[robot.root] = Some((0, Pose::identity()));
 
@@ -554,7 +596,8 @@ impl Reader<'_> {
         let mut deferred_mimics = Vec::new();
         while let Some(j) = stack.pop() {
             let joint = &robot.joints[j];
-            let (parent_decl, parent_pose) = welded[joint.parent].expect("parents are visited first");
+            let (parent_decl, parent_pose) =
+                welded[joint.parent].expect("parents are visited first");
             let pose = parent_pose.compose(&joint.origin);
             if joint.kind == JointKind::Fixed {
                 welded[joint.child] = Some((parent_decl, pose));
@@ -588,7 +631,13 @@ impl Reader<'_> {
                             coordinate_of.insert(&joint.name, qs[0].clone());
                             let [lower, upper, effort, velocity] = joint.limit;
                             if joint.limit.iter().any(|v| v.is_finite()) {
-                                limits.push(LimitDecl { coordinate: qs[0].clone(), lower, upper, effort, velocity });
+                                limits.push(LimitDecl {
+                                    coordinate: qs[0].clone(),
+                                    lower,
+                                    upper,
+                                    effort,
+                                    velocity,
+                                });
                             }
                         }
                         coordinates.extend(qs.iter().cloned());
@@ -597,14 +646,22 @@ impl Reader<'_> {
                     }
                 };
                 frame.extend(motion);
-                let Some(name) = self.ident(&robot.links[joint.child].0, span, "link", &mut link_names)
+                let Some(name) =
+                    self.ident(&robot.links[joint.child].0, span, "link", &mut link_names)
                 else {
                     ok = false;
                     continue;
                 };
                 let parent_name = links[parent_decl].name.clone();
                 welded[joint.child] = Some((links.len(), Pose::identity()));
-                links.push(LinkDecl { span, name: Some(name), parent: parent_name, frame: Some(frame), inertia: None, replaced: None });
+                links.push(LinkDecl {
+                    span,
+                    name: Some(name),
+                    parent: parent_name,
+                    frame: Some(frame),
+                    inertia: None,
+                    replaced: None,
+                });
                 bodies.push(robot.links[joint.child].1);
             }
             stack.extend(children(robot, joint.child).into_iter().rev());
@@ -639,7 +696,13 @@ impl Reader<'_> {
 
     /// A Rust identifier for a URDF name (see [`rust_name`]); two names giving the same one are an
     /// error.
-    fn ident(&self, name: &str, span: Span, what: &str, names: &mut BTreeMap<String, String>) -> Option<Ident> {
+    fn ident(
+        &self,
+        name: &str,
+        span: Span,
+        what: &str,
+        names: &mut BTreeMap<String, String>,
+    ) -> Option<Ident> {
         let Some(rust) = rust_name(name) else {
             self.error("1:1", format!("a {what} has an empty name: name it"));
             return None;
@@ -648,7 +711,9 @@ impl Reader<'_> {
             if first != name {
                 self.error(
                     "1:1",
-                    format!("the names `{first}` and `{name}` both become `{rust}` in Rust: rename one"),
+                    format!(
+                        "the names `{first}` and `{name}` both become `{rust}` in Rust: rename one"
+                    ),
                 );
                 return None;
             }
@@ -681,10 +746,10 @@ pub fn rust_name(name: &str) -> Option<String> {
 
 const KEYWORDS: &[&str] = &[
     "as", "break", "const", "continue", "crate", "else", "enum", "extern", "false", "fn", "for",
-    "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub", "ref", "return", "self",
-    "Self", "static", "struct", "super", "trait", "true", "type", "unsafe", "use", "where", "while",
-    "async", "await", "dyn", "abstract", "become", "box", "do", "final", "macro", "override",
-    "priv", "typeof", "unsized", "virtual", "yield", "try", "gen",
+    "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub", "ref", "return",
+    "self", "Self", "static", "struct", "super", "trait", "true", "type", "unsafe", "use", "where",
+    "while", "async", "await", "dyn", "abstract", "become", "box", "do", "final", "macro",
+    "override", "priv", "typeof", "unsized", "virtual", "yield", "try", "gen",
 ];
 
 /// Builds declaration expressions, turning numbers into shared constants.
@@ -766,7 +831,8 @@ impl Declare {
                 frame.push(self.elementary(ElementaryKind::Translation, axis, a));
             }
         }
-        let [roll, pitch, yaw] = pose.rpy.unwrap_or_else(|| matrix_rpy(&pose.rotation).map(snap_angle));
+        let [roll, pitch, yaw] =
+            pose.rpy.unwrap_or_else(|| matrix_rpy(&pose.rotation).map(snap_angle));
         for (axis, angle) in [(2, yaw), (1, pitch), (0, roll)] {
             if angle != 0.0 {
                 let a = self.angle(angle);
@@ -780,8 +846,19 @@ impl Declare {
     fn motion(&mut self, kind: JointKind, axis: [f64; 3], args: &[Expr]) -> Vec<ElementaryDecl> {
         use ElementaryKind::{Rotation, Translation};
         if kind == JointKind::Floating {
-            let kinds = [(Translation, 0), (Translation, 1), (Translation, 2), (Rotation, 2), (Rotation, 1), (Rotation, 0)];
-            return kinds.iter().zip(args).map(|(&(k, a), q)| self.elementary(k, a, q.clone())).collect();
+            let kinds = [
+                (Translation, 0),
+                (Translation, 1),
+                (Translation, 2),
+                (Rotation, 2),
+                (Rotation, 1),
+                (Rotation, 0),
+            ];
+            return kinds
+                .iter()
+                .zip(args)
+                .map(|(&(k, a), q)| self.elementary(k, a, q.clone()))
+                .collect();
         }
         let along = match kind {
             JointKind::Prismatic => Translation,
@@ -879,8 +956,9 @@ fn snap_axis(a: [f64; 3]) -> Option<[f64; 3]> {
 
 /// Why a tensor about the centre of mass cannot be a body's, if it cannot.
 fn non_physical(i: &[[f64; 3]; 3]) -> Option<String> {
+    // The runtime's `PHYSICAL_TOLERANCE`: thin rods and point masses sit on the boundary.
     let scale = i.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
-    let tol = 1e-12 * scale.max(f64::MIN_POSITIVE);
+    let tol = 1e-9 * scale;
     for (k, axis) in ["xx", "yy", "zz"].iter().enumerate() {
         if i[k][k] < -tol {
             return Some(format!("i{axis} = {} is negative", i[k][k]));
@@ -902,6 +980,7 @@ fn non_physical(i: &[[f64; 3]; 3]) -> Option<String> {
     let bad = (0..3).any(|k| s[k][k] < -tol)
         || minors2.iter().any(|&m| m < -tol * scale)
         || det < -tol * scale * scale;
+    // `bad` is decided with the runtime's tolerance; a zero tensor (a point mass) passes.
     bad.then(|| "the moments of inertia violate the triangle inequality (or the products are too large for the moments)".to_owned())
 }
 

@@ -230,9 +230,13 @@ fn derive_in(
     let m_terms: usize = lagrangian
         .as_ref()
         .map_or(usize::MAX, |l| l.mass_matrix.iter().flatten().map(Poly::len).sum());
+    // A URDF's numbers are symbols to the algebra: products of them never merge into one
+    // coefficient, so its expanded regressor is many times the recursion's size (UR5: 18 670
+    // multiplications against the recursion's ~2 000); an unconstrained one takes the recursion.
+    let numeric = model.parameters.iter().any(|p| p.folded.is_some());
     let expanded = lagrangian.is_some()
         && sym.inline_limit > 1
-        && (m_terms <= REGRESSOR_EXPANDED_M_TERMS || constrained.is_some());
+        && (constrained.is_some() || (m_terms <= REGRESSOR_EXPANDED_M_TERMS && !numeric));
     let mut regressor = if expanded {
         regressor::regressor(
             &mut sym,

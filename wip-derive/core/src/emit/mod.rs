@@ -107,9 +107,13 @@ pub fn emit(model: &Model, d: &Derived, plan: &Plan) -> TokenStream {
     // Editing a source file (a URDF) rebuilds the crate: the compiler tracks included files.
     let sources = model.sources.iter().map(|path| {
         if std::path::Path::new(path).is_absolute() {
-            quote!(const _: &[u8] = include_bytes!(#path);)
+            quote!(
+                const _: &[u8] = include_bytes!(#path);
+            )
         } else {
-            quote!(const _: &[u8] = include_bytes!(concat!(env!("CARGO_MANIFEST_DIR"), "/", #path));)
+            quote!(
+                const _: &[u8] = include_bytes!(concat!(env!("CARGO_MANIFEST_DIR"), "/", #path));
+            )
         }
     });
 
