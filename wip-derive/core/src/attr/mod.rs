@@ -141,22 +141,25 @@ pub fn parse(cx: &Ctxt, input: &DeriveInput) -> Option<ModelDecl> {
             );
         }
     }
-    if model.urdf.is_some() {
-        // The file gives the coordinates and links (or its errors are reported instead).
+    if model.seen_urdf {
+        // The file gives the coordinates, links and (standard) gravity, or its errors are
+        // reported instead.
         model.seen_coordinates = true;
+        model.seen_gravity = true;
     }
     let mut coordinates = model.coordinates.take();
     let mut gravity = model.gravity.take();
     let mut limits = Vec::new();
+    let mut urdf_path = None;
     if let Some(urdf) = urdf {
+        urdf_path = Some(urdf.path.clone());
         // The base's coordinates (if any) come first, then the joints'.
         let mut all = coordinates.take().unwrap_or_default();
         all.extend(urdf.coordinates);
         coordinates = Some(all);
         model.seen_coordinates = true;
-        if !model.seen_gravity {
+        if gravity.is_none() {
             gravity = Some(standard_gravity(model.urdf.as_ref().expect("read from it")));
-            model.seen_gravity = true;
         }
         for (ident, value) in urdf.constants {
             parameters.push(ParameterDecl {
@@ -198,7 +201,7 @@ pub fn parse(cx: &Ctxt, input: &DeriveInput) -> Option<ModelDecl> {
             );
         }
     }
-    if links.is_empty() && model.urdf.is_none() {
+    if links.is_empty() && !model.seen_urdf {
         cx.error_spanned_by(
             ident,
             format!(
@@ -216,7 +219,7 @@ pub fn parse(cx: &Ctxt, input: &DeriveInput) -> Option<ModelDecl> {
         gravity,
         links,
         constraints: model.constraints,
-        urdf: model.urdf.map(|lit| lit.value()),
+        urdf: urdf_path,
         limits,
     })
 }
@@ -323,6 +326,8 @@ struct ModelAttrs<'a> {
     constraints: ast::ConstraintsDecl,
     /// `urdf = "robot.urdf"`
     urdf: Option<syn::LitStr>,
+    /// `urdf = ..` was written, even if malformed.
+    seen_urdf: bool,
     /// `base = [...]`
     base: Option<Vec<ast::ElementaryDecl>>,
 }
@@ -361,7 +366,9 @@ fn parse_model_attr<'a>(cx: &Ctxt, attr: &'a Attribute, model: &mut ModelAttrs<'
                 }
             }
             // `urdf = "robot.urdf"`
-            URDF => match value_of(cx, &entry, key, "\"urdf/robot.urdf\"") {
+            URDF => match value_of(cx, &entry, key, "\"urdf/robot.urdf\"").inspect(|_| {
+                model.seen_urdf = true;
+            }) {
                 Some(syn::Expr::Lit(syn::ExprLit { lit: syn::Lit::Str(lit), .. })) => {
                     model.urdf = Some(lit.clone());
                 }

@@ -78,28 +78,37 @@ const SNAP_ANGLE: f64 = 1e-6;
 /// Axis components smaller than this (after normalising) are zero.
 const SNAP_AXIS: f64 = 1e-9;
 
-/// Reads `lit`'s file (relative to `CARGO_MANIFEST_DIR`); errors are recorded at `lit`.
+/// Reads `lit`'s file: relative to `CARGO_MANIFEST_DIR`, or, when it is not there, to the
+/// directory of the source file that names it; errors are recorded at `lit`.
 pub fn read(cx: &Ctxt, lit: &LitStr) -> Option<UrdfDecl> {
     let written = lit.value();
     let dir = std::env::var_os("CARGO_MANIFEST_DIR").map(PathBuf::from).unwrap_or_default();
-    let full = dir.join(&written);
-    let text = match std::fs::read_to_string(&full) {
-        Ok(text) => text,
-        Err(error) => {
-            cx.error_spanned_by(
-                lit,
-                format!(
-                    "cannot read the URDF file `{}`: {error}; the path is relative to the crate's \
-                     directory (the one with its Cargo.toml), like `urdf = \"urdf/robot.urdf\"`",
-                    full.display()
-                ),
-            );
-            return None;
-        }
+    let beside_source = lit.span().local_file().and_then(|f| Some(f.parent()?.join(&written)));
+    let in_crate = dir.join(&written);
+    let (found, text) = match std::fs::read_to_string(&in_crate) {
+        Ok(text) => (in_crate, text),
+        Err(error) => match beside_source.as_ref().map(|p| (p, std::fs::read_to_string(p))) {
+            Some((path, Ok(text))) => (path.clone(), text),
+            _ => {
+                cx.error_spanned_by(
+                    lit,
+                    format!(
+                        "cannot read the URDF file `{written}`: {error}; the path is relative to \
+                         the crate's directory (the one with its Cargo.toml), like \
+                         `urdf = \"urdf/robot.urdf\"`"
+                    ),
+                );
+                return None;
+            }
+        },
     };
-    let reader = Reader { cx, lit, file: display_name(&written, &full) };
+    let reader = Reader { cx, lit, file: display_name(&written, &found) };
     let robot = reader.parse(&text)?;
-    reader.declare(&robot)
+    let mut decl = reader.declare(&robot)?;
+    if found != dir.join(&written) {
+        decl.path = found.display().to_string();
+    }
+    Some(decl)
 }
 
 fn display_name(written: &str, full: &Path) -> String {

@@ -1,0 +1,11 @@
+<?xml version="1.0"?>
+<robot name="r">
+  <link name="base"/>
+  <link name="arm">
+    <inertial>
+      <mass value="1"/>
+      <inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.5"/>
+    </inertial>
+  </link>
+  <joint name="hinge" type="continuous"><parent link="base"/><child link="arm"/></joint>
+</robot>

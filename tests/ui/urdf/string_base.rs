@@ -1,0 +1,7 @@
+// The URDF path is not a string literal.
+
+#[derive(wip_runtime::Model)]
+#[model(urdf = ok_base.urdf)]
+pub struct Robot {}
+
+fn main() {}
