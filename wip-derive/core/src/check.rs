@@ -5,6 +5,7 @@
 //! every independent mistake. A value that failed to parse is skipped silently (its error is
 //! already recorded), which keeps one mistake from producing a cascade of messages.
 
+use std::cell::Cell;
 use std::collections::btree_map::{BTreeMap, Entry};
 
 use proc_macro2::Span;
@@ -16,6 +17,7 @@ use crate::attr::{
     ast::{self, BinOp, ExprKind, InertiaDecl, LinkDecl, MatrixDecl, ModelDecl, TensorDecl},
 };
 use crate::ctxt::{did_you_mean, quoted_list, Ctxt, SpanRange};
+use crate::fallback::Shape;
 use crate::model::{
     self, ConstraintRow, Constraints, Coordinate, Elementary, ElementaryKind, Inertia, Input, Link,
     Model, Parameter, Velocity,
@@ -30,14 +32,27 @@ use crate::symbol::{LINK, PI};
 /// Every independent mistake in the input, each spanned at the user's tokens: parse errors
 /// first, then the errors of the checks.
 pub fn from_derive_input(input: &DeriveInput) -> Result<Model, Vec<syn::Error>> {
+    check_derive_input(input).map_err(|(errors, _)| errors)
+}
+
+/// [`from_derive_input`], with, on failure, the model's sizes as written, for the fallback's
+/// stub impls.
+///
+/// # Errors
+///
+/// As [`from_derive_input`].
+pub fn check_derive_input(input: &DeriveInput) -> Result<Model, (Vec<syn::Error>, Shape)> {
     let cx = Ctxt::new();
-    let model = attr::parse(&cx, input).and_then(|decl| check_model(&cx, &decl));
-    cx.check()?;
+    let decl = attr::parse(&cx, input);
+    let model = decl.as_ref().and_then(|decl| check_model(&cx, decl));
+    let shape = || Shape::of_input(input, decl.as_ref());
+    cx.check().map_err(|errors| (errors, shape()))?;
     model.ok_or_else(|| {
-        vec![syn::Error::new(
+        let error = syn::Error::new(
             Span::call_site(),
             "internal error in wip-derive: the model could not be built, but no error was reported",
-        )]
+        );
+        (vec![error], shape())
     })
 }
 
@@ -57,6 +72,10 @@ struct Scope {
     /// `false` when `coordinates(...)` is missing or malformed: then an unknown name is most
     /// likely a coordinate, and reporting each use would only repeat that error.
     report_unknown: bool,
+    /// Set while lowering a constant (mass, centre of mass, inertia, gravity, a radius, an input's
+    /// direction or point): there an unknown name can only be a missing field, never a
+    /// coordinate, and the message must not offer one.
+    constant: Cell<bool>,
 }
 
 /// Runs every check; `Some` only when the model could be built completely (the caller still
@@ -67,7 +86,7 @@ pub fn check_model(cx: &Ctxt, decl: &ModelDecl) -> Option<Model> {
 
     let gravity = decl.gravity.as_ref().and_then(|g| {
         let lowered = g.each_ref().map(|e| {
-            let lowered = scope.lower(cx, e);
+            let lowered = scope.lower_constant(cx, e);
             scope.check_constant(cx, e, "gravity", "it is a constant vector in the base frame");
             lowered
         });
@@ -164,7 +183,7 @@ fn check_coordinates(cx: &Ctxt, decl: &ModelDecl) -> (Scope, Option<Vec<Ident>>)
     names.insert(PI.0.to_owned(), Name::Pi);
     all.push(PI.0.to_owned());
     let report_unknown = decl.coordinates.is_some();
-    (Scope { names, all, report_unknown }, complete.then_some(coordinates))
+    (Scope { names, all, report_unknown, constant: Cell::new(false) }, complete.then_some(coordinates))
 }
 
 /// A link after name resolution, still in written order.
@@ -347,7 +366,7 @@ fn check_frame(cx: &Ctxt, scope: &Scope, frame: &[ast::ElementaryDecl]) -> Optio
 fn check_inertia(cx: &Ctxt, scope: &Scope, described: &str, decl: &InertiaDecl) -> Option<Inertia> {
     match decl {
         InertiaDecl::Rigid { mass, com, tensor } => {
-            let mass_expr = scope.lower(cx, mass);
+            let mass_expr = scope.lower_constant(cx, mass);
             scope.check_constant(
                 cx,
                 mass,
@@ -361,7 +380,7 @@ fn check_inertia(cx: &Ctxt, scope: &Scope, described: &str, decl: &InertiaDecl) 
                 None => Some(zeros()),
                 Some(com) => {
                     let lowered = com.each_ref().map(|e| {
-                        let lowered = scope.lower(cx, e);
+                        let lowered = scope.lower_constant(cx, e);
                         let what = format!("the centre of mass of {described}");
                         scope.check_constant(cx, e, &what, CONSTANT_IN_LINK_FRAME);
                         lowered
@@ -433,7 +452,7 @@ fn lower_all<const N: usize>(
     let lowered: Vec<Option<model::Expr>> = entries
         .iter()
         .map(|e| {
-            let lowered = scope.lower(cx, e);
+            let lowered = scope.lower_constant(cx, e);
             scope.check_constant(cx, e, what, CONSTANT_IN_LINK_FRAME);
             lowered
         })
@@ -818,17 +837,46 @@ impl Scope {
         }
     }
 
+    /// [`Scope::lower`] for a value that must not depend on the state (see `constant`).
+    fn lower_constant(&self, cx: &Ctxt, e: &ast::Expr) -> Option<model::Expr> {
+        let outer = self.constant.replace(true);
+        let lowered = self.lower(cx, e);
+        self.constant.set(outer);
+        lowered
+    }
+
+    /// An unknown name: the closest known names if any, and always how to declare it, as a
+    /// field or (where the state may appear) as a coordinate.
     fn report_unknown(&self, cx: &Ctxt, ident: &Ident) {
-        let message = match did_you_mean(&ident.to_string(), self.all.iter().map(String::as_str)) {
-            Some(suggestion) => format!("unknown parameter or coordinate `{ident}`{suggestion}"),
-            None => {
-                let known: Vec<&str> = self.all.iter().map(String::as_str).collect();
-                format!(
-                    "unknown parameter or coordinate `{ident}`: declare it (a field `{ident}: f64` or \
-                     an entry of `coordinates(...)`) or use one of {}",
-                    quoted_list(&known, "or")
-                )
-            }
+        let constant = self.constant.get();
+        let known: Vec<&str> = self
+            .all
+            .iter()
+            .map(String::as_str)
+            .filter(|n| !constant || !matches!(self.names.get(*n), Some(Name::Coordinate(_))))
+            .collect();
+        let close = did_you_mean(&ident.to_string(), known.iter().copied());
+        let message = match (constant, close) {
+            (true, Some(suggestion)) => format!(
+                "unknown parameter `{ident}`{suggestion} Otherwise add a field `{ident}: f64` to \
+                 the struct (this value is a constant, so it cannot be a coordinate)"
+            ),
+            (true, None) => format!(
+                "unknown parameter `{ident}`: add a field `{ident}: f64` to the struct (this value \
+                 is a constant, so it cannot be a coordinate), or use one of {}",
+                quoted_list(&known, "or")
+            ),
+            (false, Some(suggestion)) => format!(
+                "unknown parameter or coordinate `{ident}`{suggestion} Otherwise declare it: add \
+                 `{ident}` to `coordinates(...)` if it is a generalized coordinate, or a field \
+                 `{ident}: f64` if it is a parameter"
+            ),
+            (false, None) => format!(
+                "unknown parameter or coordinate `{ident}`: declare it (add `{ident}` to \
+                 `coordinates(...)` if it is a generalized coordinate, or a field `{ident}: f64` if \
+                 it is a parameter) or use one of {}",
+                quoted_list(&known, "or")
+            ),
         };
         cx.error_spanned_by(ident, message);
     }
@@ -994,7 +1042,12 @@ enum DivisorFault<'e> {
 ///   `dot(q)` with constant coefficients, so that S(q) follows from A(q) by linear algebra;
 ///   with a user-given `null_space`, they only name its columns;
 /// - velocities without constraints, or constraints without velocities, are errors: the reduced
-///   dynamics needs both.
+///   dynamics needs both;
+/// - a torque's reaction is on another body than the one it drives.
+///
+/// What needs the kinematics (a rolling body can spin about its axle, each input does work on
+/// some coordinate, as many velocities as n − rank A and a full-rank S) is checked in
+/// `dynamics::constraints`, where A(q) and B(q) are built.
 fn check_constraints(
     cx: &Ctxt,
     scope: &Scope,
@@ -1019,7 +1072,7 @@ fn check_constraints(
     };
     let constant = |e: &ast::Expr, what: &str| -> Option<model::Expr> {
         scope.check_constant(cx, e, what, "it describes the hardware, not the motion");
-        scope.lower(cx, e)
+        scope.lower_constant(cx, e)
     };
     let mut complete = true;
     let mut rows = Vec::new();
@@ -1063,6 +1116,20 @@ fn check_constraints(
     for input in &decl.inputs {
         let link = link_index(&input.body);
         let reaction = input.reaction.as_ref().map(&link_index);
+        // A motor's torque acts on its rotor and, reversed, on its stator: a reaction on the
+        // driven body itself cancels the torque, so the input would do no work at all.
+        if let Some(r) = input.reaction.as_ref().filter(|r| **r == input.body) {
+            cx.error_spanned_by(
+                r,
+                format!(
+                    "the reaction of input `{}` is on `{r}`, the body it drives, so the torque \
+                     cancels itself: name the body the motor is mounted on (`reaction = chassis`), \
+                     or remove `reaction` for a torque from outside the robot",
+                    input.name
+                ),
+            );
+            complete = false;
+        }
         let vector = input.vector.each_ref().map(|e| constant(e, "an input direction"));
         let point = input
             .point

@@ -18,9 +18,9 @@ pub mod symbol;
 
 /// Expands `#[derive(Model)]` on `input`.
 pub fn expand(input: &syn::DeriveInput) -> proc_macro2::TokenStream {
-    match check::from_derive_input(input) {
+    match check::check_derive_input(input) {
         Ok(model) => expand_model(&model),
-        Err(errors) => fallback::expand(errors),
+        Err((errors, shape)) => fallback::expand_with_stubs(input, &shape, errors),
     }
 }
 
@@ -31,6 +31,13 @@ pub fn expand_model(model: &model::Model) -> proc_macro2::TokenStream {
             let plan = plan::plan(&derived);
             emit::emit(model, &derived, &plan)
         }
-        Err(e) => syn::Error::new(e.span, e.message).to_compile_error(),
+        Err(e) => {
+            // The model checked, so it is a struct without generics: its name is all the stubs
+            // need besides the shape.
+            let ident = &model.ident;
+            let input: syn::DeriveInput = syn::parse_quote!(struct #ident {});
+            let error = syn::Error::new(e.span, e.message);
+            fallback::expand_with_stubs(&input, &fallback::Shape::of_model(model), vec![error])
+        }
     }
 }

@@ -137,12 +137,31 @@ fn parse_literal(cx: &Ctxt, lit: &Lit) -> ExprKind {
     let digits = match lit {
         Lit::Int(i) => i.base10_digits(),
         Lit::Float(f) => f.base10_digits(),
+        // Context-free on purpose: the same literal may stand where a coordinate is allowed (a
+        // frame) or where only constants are (a mass), so the message offers neither; it says
+        // what to write for the literal itself.
         _ => {
             let text = lit.to_token_stream().to_string();
-            cx.error_spanned_by(
-                lit,
-                format!("expected a number, a parameter or a coordinate, found `{text}`"),
-            );
+            let message = match lit {
+                Lit::Str(s) => {
+                    let value = s.value();
+                    let value = value.trim();
+                    let unquoted = Rational::parse_decimal(value).is_some()
+                        || syn::parse_str::<Ident>(value).is_ok();
+                    if unquoted {
+                        format!("expected a number or a name, found the string {text}: write `{value}` without quotes")
+                    } else {
+                        format!("expected a number or a name, found the string {text}: write the value without quotes, like `0.5` or `m`")
+                    }
+                }
+                Lit::Bool(_) => format!(
+                    "expected a number or a name, found `{text}`: write a number, like `1` or `0`"
+                ),
+                _ => format!(
+                    "expected a number or a name, found `{text}`: write a number, like `0.5`, or a name, like `m`"
+                ),
+            };
+            cx.error_spanned_by(lit, message);
             return ExprKind::Invalid(text, Vec::new());
         }
     };

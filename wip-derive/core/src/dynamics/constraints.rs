@@ -339,6 +339,46 @@ fn rolling_rows(
     Ok([long, lat])
 }
 
+/// A rolling body must be able to spin about its axle: some coordinate turns it about that axis
+/// of its own frame.
+///
+/// Rolling without slipping ties the travel of the wheel centre to its spin, v = r ω; a body that
+/// cannot spin gets "travel = 0" instead, so the robot the user meant to drive stands still (a
+/// chassis named instead of its wheel is the usual cause). Checked on the body-frame angular
+/// Jacobian, exactly: the axle component is zero for every coordinate.
+fn check_wheel_spins(
+    sym: &mut Sym,
+    model: &Model,
+    kin: &Kinematics,
+    link: usize,
+    axle: usize,
+    span: Span,
+) -> Result<(), ConstraintError> {
+    let n = model.coordinates.len();
+    if (0..n).any(|j| !kin.jacobian_column(sym, link, j)[axle].is_zero()) {
+        return Ok(());
+    }
+    const AXES: [&str; 3] = ["x", "y", "z"];
+    let name = &model.links[link].name;
+    let other: Vec<String> = (0..3)
+        .filter(|&a| a != axle && (0..n).any(|j| !kin.jacobian_column(sym, link, j)[a].is_zero()))
+        .map(|a| format!("`axle = {}`", AXES[a]))
+        .collect();
+    let alternative = match other.as_slice() {
+        [] => String::new(),
+        some => format!(", or write {} if that is the axis it spins about", some.join(" or ")),
+    };
+    Err(ConstraintError {
+        span,
+        message: format!(
+            "`{name}` cannot spin about its axle (its {axis} axis): no coordinate turns it about \
+             {axis}, so rolling would hold it still; roll the wheel link instead, whose frame \
+             ends in a rotation like `rot_{axis}(phi)` with a coordinate `phi`{alternative}",
+            axis = AXES[axle],
+        ),
+    })
+}
+
 /// `true` if `row` is a rational multiple of `other`.
 fn proportional(sym: &mut Sym, row: &[Poly], other: &[Poly]) -> bool {
     let Some(j) = other.iter().position(|p| !p.is_zero()) else {
@@ -399,6 +439,7 @@ pub fn derive_constraints(
                 vec![polys]
             }
             ConstraintRow::Rolling { link, radius, axle, span } => {
+                check_wheel_spins(sym, model, kin, *link, *axle, *span)?;
                 let radius =
                     sym.from_expr(radius).ok_or_else(|| internal("a radius broke an invariant"))?;
                 let [long, lat] = rolling_rows(sym, kin, *link, &radius, *axle, n)
@@ -902,6 +943,37 @@ pub fn input_matrix(
                 }
             }
             col.push(e);
+        }
+        // An input must do work on some coordinate (its column of B(q) is not zero): otherwise
+        // it can never move the robot, and the user meant another direction, body or reaction.
+        if col.iter().all(Poly::is_zero) {
+            let name = &model.links[input.link].name;
+            let why = match (input.torque, input.reaction) {
+                (true, Some(r)) => format!(
+                    "no coordinate turns `{name}` relative to `{}` about the torque's direction",
+                    model.links[r].name
+                ),
+                (true, None) => {
+                    format!("no coordinate turns `{name}` about the torque's direction")
+                }
+                (false, _) => format!(
+                    "no coordinate moves the point of `{name}` it acts at along the force's direction"
+                ),
+            };
+            let what = if input.torque {
+                "point the torque along an axis a coordinate turns the body about (`torque = [0, 1, 0]` \
+                 for a `rot_y(q)` in its frame), or apply it to another body"
+            } else {
+                "point the force along a direction the point can move in (`force = [1, 0, 0]` for a \
+                 `trans_x(q)`), or apply it to another body"
+            };
+            return Err(ConstraintError {
+                span: input.span,
+                message: format!(
+                    "input `{}` does no work: its column of B(q) is zero, since {why}; {what}",
+                    input.ident
+                ),
+            });
         }
         cols.push(col);
     }

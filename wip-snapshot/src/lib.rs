@@ -1,0 +1,237 @@
+//! Snapshot-testing your own model: the code `#[derive(Model)]` generates for it, pretty-printed,
+//! ready for `insta::assert_snapshot!`, or, for a model whose code is too long to review, its plan
+//! (each generated function's form, program length and operation counts) and its equations.
+//!
+//! ```
+//! // In a test of your crate (`insta` and `wip-snapshot` as dev-dependencies):
+//! let source = r#"
+//!     #[derive(Model)]
+//!     #[model(coordinates(alpha), gravity = [0, 0, -g])]
+//!     #[body(name = pendulum, frame = [rot_y(alpha)], mass = m, com = [0, 0, l])]
+//!     pub struct Pendulum { pub m: f64, pub l: f64, pub g: f64 }
+//! "#;
+//! let code = wip_snapshot::expand_source(source, None).unwrap();
+//! assert!(code.contains("impl ::wip_runtime::Model<1> for Pendulum"));
+//! // insta::assert_snapshot!(code);
+//!
+//! // Large models: the plan and the equations (a digest past 16 000 bytes) instead of the code.
+//! let plan = wip_snapshot::Snapshot::plan().of_source(source, Some("Pendulum")).unwrap();
+//! assert!(plan.starts_with("--- plan ---\nconstants: "));
+//! assert!(plan.contains("--- equations ---\nM[1][1] = "));
+//! ```
+//!
+//! The source is a file's text (`include_str!("../src/pendulum.rs")`): the model is found in it by
+//! name, or as its only struct with a `#[model(...)]` attribute. A model made by `macro_rules!`
+//! is not in any file as written; give its struct as the macro produces it, to
+//! [`expand_tokens`] (tokens) or [`expand_source`] (text, e.g. from a `stringify!` of the same
+//! tokens that the macro also emits; see this crate's tests).
+//!
+//! A snapshot shows change, not correctness: keep a numerical test next to each one.
+
+use proc_macro2::{TokenStream, TokenTree};
+use syn::{DeriveInput, Item};
+
+/// Expands the model `name` (or the only `#[model]` struct) of `source`: the generated code,
+/// pretty-printed.
+///
+/// # Errors
+///
+/// The source does not parse, has no such model (or several, with `name` `None`), the model has
+/// errors (their messages), or the generated code does not parse.
+pub fn expand_source(source: &str, name: Option<&str>) -> Result<String, String> {
+    Snapshot::code().of_source(source, name)
+}
+
+/// Expands a model given as the tokens of its struct, attributes included (for models made by
+/// `macro_rules!`): the generated code, pretty-printed.
+///
+/// # Errors
+///
+/// As [`expand_source`].
+pub fn expand_tokens(tokens: TokenStream) -> Result<String, String> {
+    Snapshot::code().of_tokens(tokens)
+}
+
+/// What a snapshot shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Snapshot {
+    /// Generated code up to this many bytes; past it (or always, with 0), the plan.
+    max_code_bytes: usize,
+    /// Equations up to this many bytes are shown; longer ones as their size and a digest.
+    max_equation_bytes: usize,
+}
+
+/// Equations longer than this (a spatial 6-link chain's entries run to thousands of characters
+/// each) are shown as their size and a digest.
+pub const EQUATIONS_SHOWN: usize = 16_000;
+
+impl Snapshot {
+    /// The generated code, pretty-printed, however long.
+    pub fn code() -> Snapshot {
+        Snapshot { max_code_bytes: usize::MAX, max_equation_bytes: EQUATIONS_SHOWN }
+    }
+
+    /// The plan and the equations only: for models whose code runs to tens of kilobytes and more.
+    /// Any change to the chosen forms, their costs or the derived equations still shows.
+    pub fn plan() -> Snapshot {
+        Snapshot { max_code_bytes: 0, max_equation_bytes: EQUATIONS_SHOWN }
+    }
+
+    /// The code if its pretty-printed text has at most `bytes` bytes, the plan otherwise.
+    pub fn max_code_bytes(self, bytes: usize) -> Snapshot {
+        Snapshot { max_code_bytes: bytes, ..self }
+    }
+
+    /// Equations up to `bytes` bytes are shown in a plan snapshot, longer ones as a digest.
+    pub fn max_equation_bytes(self, bytes: usize) -> Snapshot {
+        Snapshot { max_equation_bytes: bytes, ..self }
+    }
+
+    /// The snapshot of the model `name` (or the only `#[model]` struct) of a file's text.
+    ///
+    /// # Errors
+    ///
+    /// As [`expand_source`].
+    pub fn of_source(&self, source: &str, name: Option<&str>) -> Result<String, String> {
+        self.of_input(&find_model(source, name)?)
+    }
+
+    /// The snapshot of a model given as its struct's tokens.
+    ///
+    /// # Errors
+    ///
+    /// As [`expand_source`].
+    pub fn of_tokens(&self, tokens: TokenStream) -> Result<String, String> {
+        let input: DeriveInput = syn::parse2(tokens)
+            .map_err(|e| format!("the tokens are not a struct with attributes: {e}"))?;
+        self.of_input(&input)
+    }
+
+    /// The snapshot of a parsed model.
+    ///
+    /// # Errors
+    ///
+    /// The model has errors, or the generated code does not parse.
+    pub fn of_input(&self, input: &DeriveInput) -> Result<String, String> {
+        let model = wip_derive_core::check::from_derive_input(input).map_err(|errors| {
+            let messages: Vec<String> = errors.iter().map(ToString::to_string).collect();
+            format!("`{}` has errors:\n{}", input.ident, messages.join("\n"))
+        })?;
+        let derived = wip_derive_core::dynamics::derive(&model)
+            .map_err(|e| format!("`{}` has errors:\n{}", input.ident, e.message))?;
+        let plan = wip_derive_core::plan::plan(&derived);
+        let tokens = wip_derive_core::emit::emit(&model, &derived, &plan);
+        if self.max_code_bytes > 0 {
+            let code = pretty(tokens.clone())?;
+            if code.len() <= self.max_code_bytes {
+                return Ok(code);
+            }
+        }
+        let equations = equations_text(tokens).ok_or_else(|| {
+            "internal error: the generated code has no `EQUATIONS_TEXT`; please report this model"
+                .to_owned()
+        })?;
+        Ok(plan_snapshot(&plan.summary(), &equations, self.max_equation_bytes))
+    }
+}
+
+/// The model `name`, or the only struct with `#[model(...)]`, of a file's text.
+fn find_model(source: &str, name: Option<&str>) -> Result<DeriveInput, String> {
+    let file = syn::parse_file(source).map_err(|e| format!("the source does not parse: {e}"))?;
+    let mut models: Vec<syn::ItemStruct> = file
+        .items
+        .into_iter()
+        .filter_map(|item| match item {
+            Item::Struct(s) if s.attrs.iter().any(|a| a.path().is_ident("model")) => Some(s),
+            _ => None,
+        })
+        .collect();
+    let names = |models: &[syn::ItemStruct]| -> String {
+        let names: Vec<String> = models.iter().map(|s| format!("`{}`", s.ident)).collect();
+        names.join(", ")
+    };
+    let found = match name {
+        Some(name) => match models.iter().position(|s| s.ident == name) {
+            Some(i) => models.swap_remove(i),
+            None if models.is_empty() => {
+                return Err(format!(
+                    "no struct with `#[model(...)]` in the source, so no model `{name}`; a model \
+                     made by `macro_rules!` is not in the source as written: pass its struct to \
+                     `expand_tokens`"
+                ))
+            }
+            None => {
+                return Err(format!("no model `{name}` in the source; its models are {}", names(&models)))
+            }
+        },
+        None => match models.len() {
+            1 => models.remove(0),
+            0 => {
+                return Err("no struct with `#[model(...)]` in the source; a model made by \
+                            `macro_rules!` is not in the source as written: pass its struct to \
+                            `expand_tokens`"
+                    .to_owned())
+            }
+            _ => {
+                return Err(format!(
+                    "several models in the source ({}): name the one to expand",
+                    names(&models)
+                ))
+            }
+        },
+    };
+    syn::parse2(quote::ToTokens::to_token_stream(&found)).map_err(|e| e.to_string())
+}
+
+/// Generated tokens as pretty-printed items.
+fn pretty(tokens: TokenStream) -> Result<String, String> {
+    let file: syn::File = syn::parse2(tokens)
+        .map_err(|e| format!("internal error: the generated code does not parse: {e}"))?;
+    Ok(prettyplease::unparse(&file))
+}
+
+/// The value of `const EQUATIONS_TEXT: &'static str = "..";` in the generated tokens: the same
+/// text as the compiled model's constant.
+fn equations_text(tokens: TokenStream) -> Option<String> {
+    let mut trees = tokens.into_iter();
+    while let Some(tree) = trees.next() {
+        match tree {
+            TokenTree::Group(g) => {
+                if let Some(text) = equations_text(g.stream()) {
+                    return Some(text);
+                }
+            }
+            TokenTree::Ident(i) if i == "EQUATIONS_TEXT" => {
+                // `: & 'static str = "…"`: the literal after the `=`.
+                let mut rest = trees.by_ref().skip_while(
+                    |t| !matches!(t, TokenTree::Punct(p) if p.as_char() == '='),
+                );
+                rest.next();
+                let TokenTree::Literal(lit) = rest.next()? else { return None };
+                return syn::parse2::<syn::LitStr>(TokenTree::Literal(lit).into())
+                    .ok()
+                    .map(|s| s.value());
+            }
+            _ => {}
+        }
+    }
+    None
+}
+
+/// The plan summary and the equations (as their size and a digest past `shown` bytes).
+fn plan_snapshot(summary: &str, equations: &str, shown: usize) -> String {
+    let text = if equations.len() <= shown {
+        equations.to_string()
+    } else {
+        // FNV-1a, 64 bit: stable across platforms and Rust versions, unlike `DefaultHasher`.
+        let digest = equations.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+        });
+        format!(
+            "{} lines, {} bytes; fnv1a64 {digest:016x}",
+            equations.lines().count(),
+            equations.len()
+        )
+    };
+    format!("--- plan ---\n{summary}\n--- equations ---\n{text}\n")
+}
