@@ -25,7 +25,7 @@
 //! `velocities(...)`) is used as written, so a mistake in using the model still shows.
 
 use proc_macro2::{Literal, TokenStream};
-use quote::{format_ident, quote};
+use quote::{format_ident, quote, ToTokens};
 use syn::{Data, DeriveInput, Fields};
 
 use crate::attr::ast::ModelDecl;
@@ -108,7 +108,7 @@ enum Dim {
     Free(syn::Ident),
 }
 
-impl quote::ToTokens for Dim {
+impl ToTokens for Dim {
     fn to_tokens(&self, tokens: &mut TokenStream) {
         match self {
             Dim::Known(n) => Literal::usize_unsuffixed(*n).to_tokens(tokens),
@@ -125,15 +125,16 @@ impl Dim {
         }
     }
 
-    /// `<const __WIP_N: usize, ..>` for the free sizes among `used`, followed by the struct's own
-    /// generics (which the check rejects, but the stubs must still name to be well formed).
+    /// `<.., const __WIP_N: usize, ..>`: the struct's own generics (which the check rejects, but
+    /// the stubs must still name to be well formed; lifetimes come first), then the free sizes
+    /// among `used`.
     fn generics(used: &[&Dim], own: &syn::Generics) -> TokenStream {
         let consts = used.iter().filter_map(|d| match d {
             Dim::Free(i) => Some(quote!(const #i: usize)),
             Dim::Known(_) => None,
         });
         let own = own.params.iter().map(|p| quote!(#p));
-        let all: Vec<TokenStream> = consts.chain(own).collect();
+        let all: Vec<TokenStream> = own.chain(consts).collect();
         if all.is_empty() {
             TokenStream::new()
         } else {

@@ -179,7 +179,8 @@ fn several_independent_mistakes_are_reported_together() {
             "`^` is not a power in Rust: write `l.powi(2)`",
             "link `pendulum` is missing its mass: add `mass = ...` (`mass = 0` for a massless frame)",
             "unknown parent link `platfrom`, did you mean `platform`?",
-            "unknown parameter or coordinate `m_q`, did you mean `m_p` or `m_w`?",
+            "unknown parameter `m_q`, did you mean `m_p` or `m_w`? Otherwise add a field `m_q: f64` to the struct \
+             (this value is a constant, so it cannot be a coordinate)",
             "cannot divide by `(r + l)`, a sum: a divisor must be a product of numbers, parameters and `pi`; add \
              a parameter field for `r + l` and use it instead",
             "link `tip` has negative mass `-1`: a mass must be ≥ 0 (`mass = 0` for a massless frame)",
@@ -198,12 +199,13 @@ fn each_mistake_gives_one_message() {
         // Expressions.
         (
             pendulum(quote!(frame = [rot_y(alpha)], mass = m_q)),
-            "unknown parameter or coordinate `m_q`, did you mean `m_p` or `m_w`?",
+            "unknown parameter `m_q`, did you mean `m_p` or `m_w`? Otherwise add a field `m_q: f64` to the struct \
+             (this value is a constant, so it cannot be a coordinate)",
         ),
         (
             pendulum(quote!(frame = [rot_y(theta)], mass = m)),
-            "unknown parameter or coordinate `theta`: declare it (a field `theta: f64` or an entry of \
-             `coordinates(...)`) or use one of `m_p`, `m_w`, `i_w`, `r`, `m`, `l`, `i_xx`, `i_m`, `i_zz`, `g`, \
+            "unknown parameter or coordinate `theta`: declare it (add `theta` to `coordinates(...)` if it is a \
+             generalized coordinate, or a field `theta: f64` if it is a parameter) or use one of `m_p`, `m_w`, `i_w`, `r`, `m`, `l`, `i_xx`, `i_m`, `i_zz`, `g`, \
              `x`, `alpha` or `pi`",
         ),
         (pendulum(quote!(frame = [rot_y(alpha)], mass = m * l ^ 2)), "`^` is not a power in Rust: write `m * l.powi(2)`"),
@@ -256,7 +258,7 @@ fn each_mistake_gives_one_message() {
         (pendulum(quote!(frame = [rot_y(alpha * std::f64::consts::PI)], mass = m)), "write `pi` instead of `std::f64::consts::PI`"),
         (
             pendulum(quote!(frame = [rot_y(alpha)], mass = "m")),
-            "expected a number, a parameter or a coordinate, found `\"m\"`",
+            "expected a number or a name, found the string \"m\": write `m` without quotes",
         ),
         (
             pendulum(quote!(frame = [rot_y(alpha)], mass = 1e400)),
@@ -520,7 +522,8 @@ fn a_bad_value_gives_no_follow_up_errors() {
              `frame = [...]` instead of `sin(alpha * m_q)`",
             "trigonometric functions come from the frame: use `rot_x(...)`, `rot_y(...)` or `rot_z(...)` in \
              `frame = [...]` instead of `cos(x)`",
-            "unknown parameter or coordinate `m_q`, did you mean `m_p` or `m_w`?",
+            "unknown parameter or coordinate `m_q`, did you mean `m_p` or `m_w`? Otherwise declare it: add `m_q` \
+             to `coordinates(...)` if it is a generalized coordinate, or a field `m_q: f64` if it is a parameter",
         ]
     );
     // A misspelt key suggested as `mass` does not also report the mass missing.
@@ -579,4 +582,61 @@ fn fallback_emits_one_compile_error_per_error() {
 fn unchecked_ctxt_panics() {
     let cx = wip_derive_core::ctxt::Ctxt::new();
     cx.error_at(proc_macro2::Span::call_site(), "lost");
+}
+
+/// On error, the derive emits stub impls next to the `compile_error!`s, with the sizes as
+/// written, so the model's uses add no errors of their own (`tests/ui/model/error_then_used.rs`
+/// shows the effect).
+#[test]
+fn fallback_stubs_have_the_sizes_written() {
+    let input = pendulum(quote!(frame = [roty(alpha)], mass = m_q));
+    let Err((errors, shape)) = wip_derive_core::check::check_derive_input(&input) else {
+        panic!("accepted")
+    };
+    assert_eq!(errors.len(), 2);
+    assert_eq!(shape.coordinates, Some(2));
+    assert_eq!((shape.inputs, shape.constrained, shape.velocities), (0, false, None));
+    assert_eq!(shape.parameters.len(), 10);
+    let tokens = wip_derive_core::expand(&input).to_string();
+    assert_eq!(tokens.matches("compile_error").count(), 2, "{tokens}");
+    for item in ["Model < 2 > for PlanarWip", "Parameters for PlanarWip", "Regressor < 2 ,"] {
+        assert!(tokens.contains(item), "{item} in {tokens}");
+    }
+    assert!(!tokens.contains("Constrained"), "{tokens}");
+    // Without a readable `coordinates(...)`, n is left to each use.
+    let input = wip(quote! {
+        #[model(coordinats(x, alpha), gravity = [0, 0, -g])]
+        #[body(name = a, frame = [trans_x(x)], mass = m)]
+    });
+    let tokens = wip_derive_core::expand(&input).to_string();
+    assert!(tokens.contains("impl < const __WIP_N : usize > :: wip_runtime :: Model < __WIP_N >"));
+}
+
+#[test]
+fn a_motor_reacts_on_another_body() {
+    let input = wip(quote! {
+        #[model(coordinates(x, alpha), gravity = [0, 0, -g])]
+        #[body(name = wheels, frame = [trans_x(x), rot_y(x / r)], mass = m_w)]
+        #[body(name = pendulum, frame = [trans_x(x), rot_y(alpha)], mass = m, com = [0, 0, l])]
+        #[input(name = tau, torque = [0, 1, 0], body = wheels, reaction = wheels)]
+    });
+    assert_eq!(
+        errors(&input),
+        ["the reaction of input `tau` is on `wheels`, the body it drives, so the torque cancels itself: name \
+          the body the motor is mounted on (`reaction = chassis`), or remove `reaction` for a torque from \
+          outside the robot"]
+    );
+}
+
+#[test]
+fn literals_that_are_not_numbers_say_what_to_write() {
+    for (value, message) in [
+        (quote!("0.5"), "expected a number or a name, found the string \"0.5\": write `0.5` without quotes"),
+        (quote!("a b"), "expected a number or a name, found the string \"a b\": write the value without quotes, like `0.5` or `m`"),
+        (quote!(true), "expected a number or a name, found `true`: write a number, like `1` or `0`"),
+        (quote!('m'), "expected a number or a name, found `'m'`: write a number, like `0.5`, or a name, like `m`"),
+    ] {
+        let input = pendulum(quote!(frame = [rot_y(alpha)], mass = #value));
+        assert_eq!(errors(&input), [message]);
+    }
 }
