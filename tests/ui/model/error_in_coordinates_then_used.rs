@@ -1,6 +1,6 @@
 // `coordinates(...)` itself is misspelt, so the number of coordinates is unknown; the model is
 // used as if it had compiled. Only the mistake is reported: the stub impls leave the number of
-// coordinates to each use.
+// coordinates to each use, and `CartPole::NAME` finds an inherent stub constant.
 use wip_runtime::nalgebra::Vector2;
 use wip_runtime::Model;
 
@@ -24,4 +24,5 @@ fn main() {
     let q = Vector2::new(0.0, 0.1);
     let _ = m.mass_matrix(&q) * q + m.gravity(&q);
     let _ = energy(&m, &q);
+    let _ = CartPole::NAME;
 }

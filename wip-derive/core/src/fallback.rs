@@ -21,7 +21,8 @@
 //! ```
 //! A size the stubs cannot know (the number of base parameters; the number of coordinates when
 //! `coordinates(...)` itself is broken) is left as a const generic of the impl, so any use picks
-//! its own and type-checks; a size the user wrote (`coordinates(...)`, `#[input]`s,
+//! its own and type-checks (a use that fixes none, like `Name::COORDINATES` with n unknown, still
+//! asks for type annotations); a size the user wrote (`coordinates(...)`, `#[input]`s,
 //! `velocities(...)`) is used as written, so a mistake in using the model still shows.
 
 use proc_macro2::{Literal, TokenStream};
@@ -159,6 +160,7 @@ fn stubs(input: &DeriveInput, shape: &Shape) -> TokenStream {
     let k = quote!(&<Self as ::wip_runtime::Model<#n>>::Constants<T>);
     let qv = quote!(&#na::SVector<T, #n>);
     let generics = Dim::generics(&[&n], &input.generics);
+    let own_generics = Dim::generics(&[], &input.generics);
     let mut out = quote! {
         #[automatically_derived]
         impl #generics ::wip_runtime::Model<#n> for #name #ty_generics #where_clause {
@@ -187,12 +189,30 @@ fn stubs(input: &DeriveInput, shape: &Shape) -> TokenStream {
         }
 
         #[automatically_derived]
-        impl #generics ::wip_runtime::Parameters for #name #ty_generics #where_clause {
+        impl #own_generics ::wip_runtime::Parameters for #name #ty_generics #where_clause {
             const PARAMETERS: &'static [&'static str] = &[#(#parameters),*];
             fn parameter(&self, __wip_i: usize) -> f64 { #stub }
             fn set_parameter(&mut self, __wip_i: usize, __wip_value: f64) { #stub }
         }
     };
+
+    // With n free, `Name::NAME` could not tell which `Model<N>` is meant ("type annotations
+    // needed"); inherent constants, which paths find before trait ones, answer it instead. Only
+    // the constants whose type has no n.
+    if shape.coordinates.is_none() {
+        out.extend(quote! {
+            #[automatically_derived]
+            #[doc(hidden)]
+            impl #own_generics #name #ty_generics #where_clause {
+                pub const NAME: &'static str = #model_name;
+                pub const LINKS: &'static [::wip_runtime::LinkSpec] = &[];
+                pub const FRAME_ARGUMENTS: usize = 0;
+                pub const EQUATIONS_TEXT: &'static str = "";
+                pub const EQUATIONS_LATEX: &'static str = "";
+                pub const OPERATION_COUNTS: &'static [(&'static str, [usize; 4])] = &[];
+            }
+        });
+    }
 
     let np = Dim::new(None, "NP");
     let nb = Dim::new(None, "NB");

@@ -361,11 +361,13 @@ fn check_wheel_spins(
     const AXES: [&str; 3] = ["x", "y", "z"];
     let name = &model.links[link].name;
     let other: Vec<String> = (0..3)
-        .filter(|&a| a != axle && (0..n).any(|j| !kin.jacobian_column(sym, link, j)[a].is_zero()))
+        .filter(|&a| a != axle && kin.world[link].r[2][a].is_zero())
+        .filter(|&a| (0..n).any(|j| !kin.jacobian_column(sym, link, j)[a].is_zero()))
         .map(|a| format!("`axle = {}`", AXES[a]))
         .collect();
     let alternative = match other.as_slice() {
         [] => String::new(),
+        // Only axes that stay horizontal, as rolling needs.
         some => format!(", or write {} if that is the axis it spins about", some.join(" or ")),
     };
     Err(ConstraintError {
