@@ -17,7 +17,7 @@
 //! // Large models: the plan and the equations (a digest past 16 000 bytes) instead of the code.
 //! let plan = wip_snapshot::Snapshot::plan().of_source(source, Some("Pendulum")).unwrap();
 //! assert!(plan.starts_with("--- plan ---\nconstants: "));
-//! assert!(plan.contains("--- equations ---\nM[1][1] = "));
+//! assert!(plan.contains("--- equations ---\nPendulum: q = (alpha)\nM[1][1] = m*l^2"));
 //! ```
 //!
 //! The source is a file's text (`include_str!("../src/pendulum.rs")`): the model is found in it by

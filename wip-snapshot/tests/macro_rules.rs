@@ -77,7 +77,7 @@ fn errors_say_what_is_wrong() {
 fn the_macro_made_models_compute() {
     use wip_runtime::nalgebra::Vector1;
     use wip_runtime::Model;
-    let q = Vector1::new(0.3);
+    let q = Vector1::new(0.3_f64);
     let y = PendulumY { m: 2.0, l: 0.5, g: 9.81 };
     let x = PendulumX { m: 2.0, l: 0.5, g: 9.81 };
     assert!((y.mass_matrix(&q)[(0, 0)] - 0.5).abs() < 1e-12);
