@@ -161,7 +161,10 @@ fn find_model(source: &str, name: Option<&str>) -> Result<DeriveInput, String> {
                 ))
             }
             None => {
-                return Err(format!("no model `{name}` in the source; its models are {}", names(&models)))
+                return Err(format!(
+                    "no model `{name}` in the source; its models are {}",
+                    names(&models)
+                ))
             }
         },
         None => match models.len() {
@@ -203,9 +206,9 @@ fn equations_text(tokens: TokenStream) -> Option<String> {
             }
             TokenTree::Ident(i) if i == "EQUATIONS_TEXT" => {
                 // `: & 'static str = "…"`: the literal after the `=`.
-                let mut rest = trees.by_ref().skip_while(
-                    |t| !matches!(t, TokenTree::Punct(p) if p.as_char() == '='),
-                );
+                let mut rest = trees
+                    .by_ref()
+                    .skip_while(|t| !matches!(t, TokenTree::Punct(p) if p.as_char() == '='));
                 rest.next();
                 let TokenTree::Literal(lit) = rest.next()? else { return None };
                 return syn::parse2::<syn::LitStr>(TokenTree::Literal(lit).into())

@@ -183,7 +183,10 @@ fn check_coordinates(cx: &Ctxt, decl: &ModelDecl) -> (Scope, Option<Vec<Ident>>)
     names.insert(PI.0.to_owned(), Name::Pi);
     all.push(PI.0.to_owned());
     let report_unknown = decl.coordinates.is_some();
-    (Scope { names, all, report_unknown, constant: Cell::new(false) }, complete.then_some(coordinates))
+    (
+        Scope { names, all, report_unknown, constant: Cell::new(false) },
+        complete.then_some(coordinates),
+    )
 }
 
 /// A link after name resolution, still in written order.
