@@ -1086,7 +1086,9 @@ fn check_constraints(
                     cx.error_at(
                         *span,
                         format!(
-                            "a constraint row needs one entry per coordinate ({n}), found {}",
+                            "a constraint row needs one entry per coordinate ({n}), found {}: write \
+                             `row = [..]` with {n} entries, in the order of `coordinates(...)` (0 \
+                             for a coordinate the constraint does not involve)",
                             row.len()
                         ),
                     );
@@ -1174,7 +1176,10 @@ fn check_constraints(
     if let Some(list) = &decl.velocities {
         for v in list {
             if velocities.iter().any(|w: &Velocity| w.ident == v.name) {
-                cx.error_spanned_by(&v.name, format!("velocity `{}` is named twice", v.name));
+                cx.error_spanned_by(
+                    &v.name,
+                    format!("velocity `{}` is named twice in `velocities(...)`: remove one", v.name),
+                );
                 complete = false;
             }
             let definition = match (&v.definition, user_null_space) {

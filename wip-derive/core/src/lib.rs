@@ -2,7 +2,8 @@
 //!
 //! parse (`attr`) → check (`check`) → symbolic derivation (`sym`, `dynamics`) → schedule
 //! (`schedule`) → plan (`plan`: one entry per generated function, the chosen form and its cost)
-//! → emit (`emit`: renders the plan); `fallback` turns errors into `compile_error!`s.
+//! → emit (`emit`: renders the plan); `fallback` turns errors into `compile_error!`s, next to
+//! stub impls that keep the model's uses from adding errors of their own.
 
 pub mod attr;
 pub mod check;

@@ -521,7 +521,8 @@ pub fn derive_constraints(
                     span: cons.span.unwrap_or_else(Span::call_site),
                     message:
                         "the columns of the given `null_space` are linearly dependent: S(q) must \
-                              have full column rank"
+                              have full column rank; replace a column that is a combination of the \
+                              others by a motion the constraints allow that they do not cover"
                             .into(),
                 });
             }
