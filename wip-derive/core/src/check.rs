@@ -1178,7 +1178,10 @@ fn check_constraints(
             if velocities.iter().any(|w: &Velocity| w.ident == v.name) {
                 cx.error_spanned_by(
                     &v.name,
-                    format!("velocity `{}` is named twice in `velocities(...)`: remove one", v.name),
+                    format!(
+                        "velocity `{}` is named twice in `velocities(...)`: remove one",
+                        v.name
+                    ),
                 );
                 complete = false;
             }

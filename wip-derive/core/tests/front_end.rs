@@ -640,3 +640,21 @@ fn literals_that_are_not_numbers_say_what_to_write() {
         assert_eq!(errors(&input), [message]);
     }
 }
+
+/// A mistake found only by the symbolic stage (here an input that does no work) gets the stubs
+/// too, with the checked model's sizes.
+#[test]
+fn fallback_stubs_follow_a_derivation_error() {
+    let input = wip(quote! {
+        #[model(coordinates(x, alpha), gravity = [0, 0, -g])]
+        #[body(name = wheels, frame = [trans_x(x), rot_y(x / r)], mass = m_w)]
+        #[body(name = pendulum, frame = [trans_x(x), rot_y(alpha)], mass = m, com = [0, 0, l])]
+        #[input(name = tau, torque = [0, 0, 1], body = wheels, reaction = pendulum)]
+    });
+    let tokens = wip_derive_core::expand(&input).to_string();
+    assert_eq!(tokens.matches("compile_error").count(), 1, "{tokens}");
+    assert!(tokens.contains("input `tau` does no work"), "{tokens}");
+    for item in ["Model < 2 > for PlanarWip", "Actuated < 2 , 1 > for PlanarWip"] {
+        assert!(tokens.contains(item), "{item} in {tokens}");
+    }
+}
