@@ -12,6 +12,8 @@ pub fn models() -> Vec<syn::DeriveInput> {
     let mut out = Vec::new();
     for path in paths {
         let source = std::fs::read_to_string(&path).expect("readable model source");
+        // A URDF path is relative to the models crate, not to this one.
+        let source = source.replace("urdf = \"", &format!("urdf = \"{dir}/../"));
         let file = syn::parse_file(&source).expect("model source parses");
         for item in file.items {
             if let syn::Item::Struct(s) = item {
