@@ -6,19 +6,8 @@ use wip_runtime::Model;
 /// axle's symmetry plane when `c_y ≠ 0`, e.g. a battery on one side) and a full inertia tensor
 /// with all products of inertia. Same coordinates, velocities, inputs and conventions.
 #[derive(Model, Clone, Debug, PartialEq)]
-#[model(
-    coordinates(x, y, theta, alpha, theta_r, theta_l),
-    gravity = [0, 0, -g],
-    velocities(v = r / 2 * (dot(theta_r) + dot(theta_l)), omega = r / d * (dot(theta_r) - dot(theta_l)), alpha_dot = dot(alpha))
-)]
-#[body(name = chassis, frame = [trans_x(x), trans_y(y), trans_z(r), rot_z(theta)], mass = m_p, inertia = diag(i_pz, i_pz, i_pz))]
-#[body(name = pendulum, parent = chassis, frame = [rot_y(alpha)], mass = m, com = [c_x, c_y, l], inertia = [[i_xx, i_xy, i_xz], [i_xy, i_yy, i_yz], [i_xz, i_yz, i_zz]])]
-#[body(name = wheel_r, parent = chassis, frame = [trans_y(-d / 2), rot_y(theta_r)], mass = m_w, inertia = diag(i_wd, i_w, i_wd))]
-#[body(name = wheel_l, parent = chassis, frame = [trans_y(d / 2), rot_y(theta_l)], mass = m_w, inertia = diag(i_wd, i_w, i_wd))]
-#[rolling(body = wheel_r, radius = r)]
-#[rolling(body = wheel_l, radius = r)]
-#[input(name = tau_r, torque = [0, 1, 0], body = wheel_r, reaction = pendulum)]
-#[input(name = tau_l, torque = [0, 1, 0], body = wheel_l, reaction = pendulum)]
+#[model(include = "descriptions/full_wip.rs")]
+#[body(name = pendulum, com = [c_x, c_y, l], inertia = [[i_xx, i_xy, i_xz], [i_xy, i_yy, i_yz], [i_xz, i_yz, i_zz]])]
 pub struct AsymmetricWip {
     /// Chassis mass (kg).
     pub m_p: f64,

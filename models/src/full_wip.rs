@@ -23,19 +23,7 @@ use wip_runtime::Model;
 /// mass, pitch axis); `i_xx`, `i_zz`, `i_xz` complete the pendulum's tensor about its centre of
 /// mass; `i_wd` is a wheel's inertia about a diameter, `i_pz` the chassis yaw inertia.
 #[derive(Model, Clone, Debug, PartialEq)]
-#[model(
-    coordinates(x, y, theta, alpha, theta_r, theta_l),
-    gravity = [0, 0, -g],
-    velocities(v = r / 2 * (dot(theta_r) + dot(theta_l)), omega = r / d * (dot(theta_r) - dot(theta_l)), alpha_dot = dot(alpha))
-)]
-#[body(name = chassis, frame = [trans_x(x), trans_y(y), trans_z(r), rot_z(theta)], mass = m_p, inertia = diag(i_pz, i_pz, i_pz))]
-#[body(name = pendulum, parent = chassis, frame = [rot_y(alpha)], mass = m, com = [0, 0, l], inertia = [[i_xx, 0, i_xz], [0, i_m, 0], [i_xz, 0, i_zz]])]
-#[body(name = wheel_r, parent = chassis, frame = [trans_y(-d / 2), rot_y(theta_r)], mass = m_w, inertia = diag(i_wd, i_w, i_wd))]
-#[body(name = wheel_l, parent = chassis, frame = [trans_y(d / 2), rot_y(theta_l)], mass = m_w, inertia = diag(i_wd, i_w, i_wd))]
-#[rolling(body = wheel_r, radius = r)]
-#[rolling(body = wheel_l, radius = r)]
-#[input(name = tau_r, torque = [0, 1, 0], body = wheel_r, reaction = pendulum)]
-#[input(name = tau_l, torque = [0, 1, 0], body = wheel_l, reaction = pendulum)]
+#[model(include = "descriptions/full_wip.rs")]
 #[input(name = d_r, force = [1, 0, 0], body = chassis, point = [0, -d / 2, 0])]
 #[input(name = d_l, force = [1, 0, 0], body = chassis, point = [0, d / 2, 0])]
 pub struct FullWip {

@@ -7,21 +7,10 @@ use wip_runtime::Model;
 /// shoulder's y axis (`q2`), each link a rod along its x axis. Coordinates
 /// (x, y, θ, α, θ_r, θ_l, q1, q2); independent velocities (v, ω, α̇, q̇1, q̇2).
 #[derive(Model, Clone, Debug, PartialEq)]
-#[model(
-    coordinates(x, y, theta, alpha, theta_r, theta_l, q1, q2),
-    gravity = [0, 0, -g],
-    velocities(v = r / 2 * (dot(theta_r) + dot(theta_l)), omega = r / d * (dot(theta_r) - dot(theta_l)), alpha_dot = dot(alpha), q1, q2)
-)]
-#[body(name = chassis, frame = [trans_x(x), trans_y(y), trans_z(r), rot_z(theta)], mass = m_p, inertia = diag(i_pz, i_pz, i_pz))]
-#[body(name = pendulum, parent = chassis, frame = [rot_y(alpha)], mass = m, com = [0, 0, l], inertia = diag(i_xx, i_m, i_zz))]
-#[body(name = wheel_r, parent = chassis, frame = [trans_y(-d / 2), rot_y(theta_r)], mass = m_w, inertia = diag(i_wd, i_w, i_wd))]
-#[body(name = wheel_l, parent = chassis, frame = [trans_y(d / 2), rot_y(theta_l)], mass = m_w, inertia = diag(i_wd, i_w, i_wd))]
+#[model(include = "descriptions/full_wip.rs", coordinates(q1, q2), velocities(q1, q2))]
+#[body(name = pendulum, inertia = diag(i_xx, i_m, i_zz))]
 #[body(name = upper_arm, parent = pendulum, frame = [trans_z(h), rot_z(q1)], mass = m_a1, com = [a1 / 2, 0, 0], inertia = diag(0, i_a1, i_a1))]
 #[body(name = forearm, parent = upper_arm, frame = [trans_x(a1), rot_y(q2)], mass = m_a2, com = [a2 / 2, 0, 0], inertia = diag(0, i_a2, i_a2))]
-#[rolling(body = wheel_r, radius = r)]
-#[rolling(body = wheel_l, radius = r)]
-#[input(name = tau_r, torque = [0, 1, 0], body = wheel_r, reaction = pendulum)]
-#[input(name = tau_l, torque = [0, 1, 0], body = wheel_l, reaction = pendulum)]
 #[input(name = tau_1, torque = [0, 0, 1], body = upper_arm, reaction = pendulum)]
 #[input(name = tau_2, torque = [0, 1, 0], body = forearm, reaction = upper_arm)]
 pub struct MobileManipulator {

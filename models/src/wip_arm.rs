@@ -15,14 +15,11 @@ use wip_runtime::Model;
 /// are composed from the unreduced functions and S, Ṡ (see `EQUATIONS_TEXT`).
 #[derive(Model, Clone, Debug, PartialEq)]
 #[model(
-    coordinates(x, y, theta, alpha, theta_r, theta_l, q1, q2, q3, q4, q5, q6, q7),
-    gravity = [0, 0, -g],
-    velocities(v = r / 2 * (dot(theta_r) + dot(theta_l)), omega = r / d * (dot(theta_r) - dot(theta_l)), alpha_dot = dot(alpha), q1, q2, q3, q4, q5, q6, q7)
+    include = "descriptions/full_wip.rs",
+    coordinates(q1, q2, q3, q4, q5, q6, q7),
+    velocities(q1, q2, q3, q4, q5, q6, q7)
 )]
-#[body(name = chassis, frame = [trans_x(x), trans_y(y), trans_z(r), rot_z(theta)], mass = m_p, inertia = diag(i_pz, i_pz, i_pz))]
-#[body(name = pendulum, parent = chassis, frame = [rot_y(alpha)], mass = m, com = [0, 0, l], inertia = diag(i_xx, i_m, i_zz))]
-#[body(name = wheel_r, parent = chassis, frame = [trans_y(-d / 2), rot_y(theta_r)], mass = m_w, inertia = diag(i_wd, i_w, i_wd))]
-#[body(name = wheel_l, parent = chassis, frame = [trans_y(d / 2), rot_y(theta_l)], mass = m_w, inertia = diag(i_wd, i_w, i_wd))]
+#[body(name = pendulum, inertia = diag(i_xx, i_m, i_zz))]
 #[body(name = arm1, parent = pendulum, frame = [trans_z(h), rot_z(q1)], mass = m_1, com = [0, 0, c1], inertia = diag(i1_xx, i1_yy, i1_zz))]
 #[body(name = arm2, parent = arm1, frame = [trans_z(a1), rot_y(q2)], mass = m_2, com = [0, 0, c2], inertia = diag(i2_xx, i2_yy, i2_zz))]
 #[body(name = arm3, parent = arm2, frame = [trans_z(a2), rot_z(q3)], mass = m_3, com = [0, 0, c3], inertia = diag(i3_xx, i3_yy, i3_zz))]
@@ -30,10 +27,6 @@ use wip_runtime::Model;
 #[body(name = arm5, parent = arm4, frame = [trans_z(a4), rot_z(q5)], mass = m_5, com = [0, 0, c5], inertia = diag(i5_xx, i5_yy, i5_zz))]
 #[body(name = arm6, parent = arm5, frame = [trans_z(a5), rot_y(q6)], mass = m_6, com = [0, 0, c6], inertia = diag(i6_xx, i6_yy, i6_zz))]
 #[body(name = arm7, parent = arm6, frame = [trans_z(a6), rot_z(q7)], mass = m_7, com = [0, 0, c7], inertia = diag(i7_xx, i7_yy, i7_zz))]
-#[rolling(body = wheel_r, radius = r)]
-#[rolling(body = wheel_l, radius = r)]
-#[input(name = tau_r, torque = [0, 1, 0], body = wheel_r, reaction = pendulum)]
-#[input(name = tau_l, torque = [0, 1, 0], body = wheel_l, reaction = pendulum)]
 #[input(name = tau_1, torque = [0, 0, 1], body = arm1, reaction = pendulum)]
 #[input(name = tau_2, torque = [0, 1, 0], body = arm2, reaction = arm1)]
 #[input(name = tau_3, torque = [0, 0, 1], body = arm3, reaction = arm2)]

@@ -8,12 +8,16 @@
 
 use wip_snapshot::Snapshot;
 
+/// The models' crate: their `include = ".."` and `urdf = ".."` paths are relative to it.
+const MODELS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../models");
+
 macro_rules! snapshot {
     ($name:ident, $file:literal) => {
         #[test]
         fn $name() {
             let source = include_str!(concat!("../../models/src/", $file));
-            let code = wip_snapshot::expand_source(source, None).expect("model expands");
+            let code =
+                Snapshot::code().in_crate(MODELS).of_source(source, None).expect("model expands");
             insta::assert_snapshot!(stringify!($name), code);
         }
     };
@@ -28,7 +32,8 @@ macro_rules! plan_snapshot {
         #[test]
         fn $name() {
             let source = include_str!(concat!("../../models/src/", $file));
-            let plan = Snapshot::plan().of_source(source, None).expect("model expands");
+            let plan =
+                Snapshot::plan().in_crate(MODELS).of_source(source, None).expect("model expands");
             insta::assert_snapshot!(stringify!($name), plan);
         }
     };
@@ -38,7 +43,7 @@ macro_rules! plan_snapshot {
 #[test]
 fn plan_snapshot_shows_the_compiled_equations() {
     let source = include_str!("../../models/src/full_wip.rs");
-    let plan = Snapshot::plan().max_equation_bytes(usize::MAX);
+    let plan = Snapshot::plan().in_crate(MODELS).max_equation_bytes(usize::MAX);
     let plan = plan.of_source(source, Some("FullWip")).expect("model expands");
     let equations = <wip_models::FullWip as wip_runtime::Model<6>>::EQUATIONS_TEXT;
     assert!(plan.ends_with(&format!("--- equations ---\n{equations}\n")), "{plan}");

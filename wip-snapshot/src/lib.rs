@@ -53,8 +53,11 @@ pub fn expand_tokens(tokens: TokenStream) -> Result<String, String> {
 }
 
 /// What a snapshot shows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Snapshot {
+    /// Where the files a description names (`urdf = ..`, `include = ..`) are looked up: the
+    /// model's crate directory (`None`: `CARGO_MANIFEST_DIR`, the crate running the snapshot).
+    crate_dir: Option<std::path::PathBuf>,
     /// Generated code up to this many bytes; past it (or always, with 0), the plan.
     max_code_bytes: usize,
     /// Equations up to this many bytes are shown; longer ones as their size and a digest.
@@ -68,18 +71,28 @@ pub const EQUATIONS_SHOWN: usize = 16_000;
 impl Snapshot {
     /// The generated code, pretty-printed, however long.
     pub fn code() -> Snapshot {
-        Snapshot { max_code_bytes: usize::MAX, max_equation_bytes: EQUATIONS_SHOWN }
+        Snapshot {
+            crate_dir: None,
+            max_code_bytes: usize::MAX,
+            max_equation_bytes: EQUATIONS_SHOWN,
+        }
     }
 
     /// The plan and the equations only: for models whose code runs to tens of kilobytes and more.
     /// Any change to the chosen forms, their costs or the derived equations still shows.
     pub fn plan() -> Snapshot {
-        Snapshot { max_code_bytes: 0, max_equation_bytes: EQUATIONS_SHOWN }
+        Snapshot { crate_dir: None, max_code_bytes: 0, max_equation_bytes: EQUATIONS_SHOWN }
     }
 
     /// The code if its pretty-printed text has at most `bytes` bytes, the plan otherwise.
     pub fn max_code_bytes(self, bytes: usize) -> Snapshot {
         Snapshot { max_code_bytes: bytes, ..self }
+    }
+
+    /// Files a description names (`urdf = ..`, `include = ..`) are looked up in `dir`, the
+    /// directory of the crate the model belongs to.
+    pub fn in_crate(self, dir: impl Into<std::path::PathBuf>) -> Snapshot {
+        Snapshot { crate_dir: Some(dir.into()), ..self }
     }
 
     /// Equations up to `bytes` bytes are shown in a plan snapshot, longer ones as a digest.
@@ -113,7 +126,11 @@ impl Snapshot {
     ///
     /// The model has errors, or the generated code does not parse.
     pub fn of_input(&self, input: &DeriveInput) -> Result<String, String> {
-        let model = wip_derive_core::check::from_derive_input(input).map_err(|errors| {
+        let checked = match &self.crate_dir {
+            Some(dir) => wip_derive_core::check::from_derive_input_in(input, dir),
+            None => wip_derive_core::check::from_derive_input(input),
+        };
+        let model = checked.map_err(|errors| {
             let messages: Vec<String> = errors.iter().map(ToString::to_string).collect();
             format!("`{}` has errors:\n{}", input.ident, messages.join("\n"))
         })?;

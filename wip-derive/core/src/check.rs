@@ -42,8 +42,29 @@ pub fn from_derive_input(input: &DeriveInput) -> Result<Model, Vec<syn::Error>> 
 ///
 /// As [`from_derive_input`].
 pub fn check_derive_input(input: &DeriveInput) -> Result<Model, (Vec<syn::Error>, Shape)> {
+    check_derive_input_in(input, None)
+}
+
+/// [`from_derive_input`] with the files a description names (`urdf = ..`, `include = ..`)
+/// looked up in `crate_dir` instead of `CARGO_MANIFEST_DIR`: for tools and tests that expand a
+/// model outside the proc macro.
+///
+/// # Errors
+///
+/// As [`from_derive_input`].
+pub fn from_derive_input_in(
+    input: &DeriveInput,
+    crate_dir: &std::path::Path,
+) -> Result<Model, Vec<syn::Error>> {
+    check_derive_input_in(input, Some(crate_dir)).map_err(|(errors, _)| errors)
+}
+
+fn check_derive_input_in(
+    input: &DeriveInput,
+    crate_dir: Option<&std::path::Path>,
+) -> Result<Model, (Vec<syn::Error>, Shape)> {
     let cx = Ctxt::new();
-    let decl = attr::parse(&cx, input);
+    let decl = attr::parse(&cx, input, crate_dir);
     let model = decl.as_ref().and_then(|decl| check_model(&cx, decl));
     let shape = || Shape::of_input(input, decl.as_ref());
     cx.check().map_err(|errors| (errors, shape()))?;
@@ -116,7 +137,7 @@ pub fn check_model(cx: &Ctxt, decl: &ModelDecl) -> Option<Model> {
         links,
         gravity: gravity?,
         constraints: constraints?,
-        sources: decl.urdf.iter().cloned().collect(),
+        sources: decl.sources.clone(),
         limits,
     })
 }

@@ -47,6 +47,9 @@ pub const PI: Symbol = Symbol("pi");
 
 /// `urdf = "robot.urdf"` in `#[model]`: the links, joints and inertias come from a URDF file.
 pub const URDF: Symbol = Symbol("urdf");
+/// `include = "descriptions/full_wip.rs"` in `#[model]`: another model's attributes, which this
+/// one's change and extend.
+pub const INCLUDE: Symbol = Symbol("include");
 /// `base = [trans_x(x), rot_z(psi)]` in `#[model]`: the URDF root's frame in the world.
 pub const BASE: Symbol = Symbol("base");
 
@@ -79,7 +82,8 @@ pub const REACTION: Symbol = Symbol("reaction");
 pub const POINT: Symbol = Symbol("point");
 
 /// The keys `#[model(...)]` accepts, in the order the messages list them.
-pub const MODEL_KEYS: &[Symbol] = &[COORDINATES, GRAVITY, VELOCITIES, NULL_SPACE, URDF, BASE];
+pub const MODEL_KEYS: &[Symbol] =
+    &[COORDINATES, GRAVITY, VELOCITIES, NULL_SPACE, URDF, BASE, INCLUDE];
 /// The keys `#[constraint(...)]` accepts.
 pub const CONSTRAINT_KEYS: &[Symbol] = &[ROW];
 /// The keys `#[rolling(...)]` accepts.

@@ -30,8 +30,8 @@ pub struct ModelDecl {
     pub links: Vec<LinkDecl>,
     /// Velocity constraints, inputs and the choice of independent velocities.
     pub constraints: ConstraintsDecl,
-    /// The URDF file read, as written in `urdf = "..."` (relative to the crate's directory).
-    pub urdf: Option<String>,
+    /// The files read (`urdf = ..`, `include = ..`), as the generated code includes them.
+    pub sources: Vec<String>,
     /// Joint limits from the URDF.
     pub limits: Vec<super::urdf::LimitDecl>,
 }

@@ -9,6 +9,7 @@ mod constraint;
 mod coordinate;
 mod dh;
 mod expr;
+mod include;
 mod inertia;
 mod link;
 pub mod urdf;
@@ -23,13 +24,17 @@ use self::ast::{ExprKind, LinkDecl, ModelDecl, ParameterDecl};
 use crate::ctxt::{closest, quoted_list, Ctxt, SpanRange};
 use crate::model::ScalarType;
 use crate::symbol::{
-    Symbol, BASE, CONSTRAINT, COORDINATES, GRAVITY, INPUT, LINK, MODEL, MODEL_KEYS, NULL_SPACE,
-    ROLLING, URDF, VELOCITIES,
+    Symbol, BASE, CONSTRAINT, COORDINATES, GRAVITY, INCLUDE, INPUT, LINK, MODEL, MODEL_KEYS,
+    NULL_SPACE, ROLLING, URDF, VELOCITIES,
 };
 
 /// Parses the derive input. `None` when it is not a struct with named fields: then the
 /// attributes cannot be interpreted (there are no parameters), so only that error is reported.
-pub fn parse(cx: &Ctxt, input: &DeriveInput) -> Option<ModelDecl> {
+pub fn parse(
+    cx: &Ctxt,
+    input: &DeriveInput,
+    crate_dir: Option<&std::path::Path>,
+) -> Option<ModelDecl> {
     let ident = &input.ident;
     let fields = match &input.data {
         // `struct S { m: f64, .. }`
@@ -109,28 +114,59 @@ pub fn parse(cx: &Ctxt, input: &DeriveInput) -> Option<ModelDecl> {
         parameters.push(ParameterDecl { ident: field_ident.clone(), ty, folded: None });
     }
 
-    // `#[model]` first: with a URDF, a `#[body]` may name one of its links and change it.
+    // `#[model]` first: it may name a description to include and a URDF whose links a `#[body]`
+    // may change.
     let mut model = ModelAttrs::default();
     for attr in input.attrs.iter().filter(|a| a.path() == MODEL) {
         parse_model_attr(cx, attr, &mut model);
     }
-    let urdf = model.urdf.as_ref().and_then(|lit| urdf::read(cx, lit));
-    let urdf_links: Vec<String> = urdf
+    let mut sources = Vec::new();
+    let included = match model.include.clone() {
+        Some(lit) => include::read(cx, &lit, crate_dir, &mut sources),
+        None => Vec::new(),
+    };
+    if !included.is_empty() {
+        let mut base = ModelAttrs::default();
+        for attr in included.iter().filter(|a| a.path() == MODEL) {
+            parse_model_attr(cx, attr, &mut base);
+        }
+        if let (Some(lit), Some(_)) = (&model.include, &base.include) {
+            cx.error_spanned_by(
+                lit,
+                "an included description cannot include another: merge the two files into one",
+            );
+        }
+        model.inherit(base);
+    }
+    let urdf = model.urdf.as_ref().and_then(|lit| urdf::read(cx, lit, crate_dir));
+    let mut known: Vec<String> = urdf
         .iter()
         .flat_map(|u| u.links.iter().filter_map(|l| l.name.as_ref().map(Ident::to_string)))
         .collect();
-    let in_urdf = |name: &Ident| urdf_links.iter().any(|l| name == l);
+    // The included description's own items, then the struct's, which may change them.
+    let mut included_links = Vec::new();
+    for attr in &included {
+        parse_item(cx, attr, &known, &mut included_links, &mut model.constraints);
+    }
+    known.extend(
+        included_links.iter().filter_map(|l: &LinkDecl| l.name.as_ref().map(Ident::to_string)),
+    );
+    let included_inputs = model.constraints.inputs.len();
     let mut links = Vec::new();
     for attr in &input.attrs {
-        if attr.path() == LINK {
-            links.push(link::parse_link(cx, attr, &in_urdf));
-        } else if attr.path() == CONSTRAINT {
-            constraint::parse_constraint(cx, attr, &mut model.constraints);
-        } else if attr.path() == ROLLING {
-            constraint::parse_rolling(cx, attr, &mut model.constraints);
-        } else if attr.path() == INPUT {
-            constraint::parse_input(cx, attr, &mut model.constraints);
+        parse_item(cx, attr, &known, &mut links, &mut model.constraints);
+    }
+    // An `#[input]` with the name of an included one replaces it, in its place (B's column).
+    let own = model.constraints.inputs.split_off(included_inputs);
+    for input in own {
+        let inherited = &model.constraints.inputs[..included_inputs];
+        match inherited.iter().position(|i| i.name == input.name) {
+            Some(k) => model.constraints.inputs[k] = input,
+            None => model.constraints.inputs.push(input),
         }
+    }
+    if !included.is_empty() {
+        links = merge_links(cx, included_links, links, None);
     }
     if model.base.is_some() && model.urdf.is_none() {
         if let Some(attr) = model.first {
@@ -150,9 +186,8 @@ pub fn parse(cx: &Ctxt, input: &DeriveInput) -> Option<ModelDecl> {
     let mut coordinates = model.coordinates.take();
     let mut gravity = model.gravity.take();
     let mut limits = Vec::new();
-    let mut urdf_path = None;
     if let Some(urdf) = urdf {
-        urdf_path = Some(urdf.path.clone());
+        sources.push(urdf.path.clone());
         // The base's coordinates (if any) come first, then the joints'.
         let mut all = coordinates.take().unwrap_or_default();
         all.extend(urdf.coordinates);
@@ -219,9 +254,30 @@ pub fn parse(cx: &Ctxt, input: &DeriveInput) -> Option<ModelDecl> {
         gravity,
         links,
         constraints: model.constraints,
-        urdf: urdf_path,
+        sources,
         limits,
     })
+}
+
+/// One `#[body]`, `#[constraint]`, `#[rolling]` or `#[input]` (other attributes are not ours or
+/// were parsed already); a `#[body]` naming a link of `known` changes it.
+fn parse_item(
+    cx: &Ctxt,
+    attr: &Attribute,
+    known: &[String],
+    links: &mut Vec<LinkDecl>,
+    constraints: &mut ast::ConstraintsDecl,
+) {
+    let in_known = |name: &Ident| known.iter().any(|l| name == l);
+    if attr.path() == LINK {
+        links.push(link::parse_link(cx, attr, &in_known));
+    } else if attr.path() == CONSTRAINT {
+        constraint::parse_constraint(cx, attr, constraints);
+    } else if attr.path() == ROLLING {
+        constraint::parse_rolling(cx, attr, constraints);
+    } else if attr.path() == INPUT {
+        constraint::parse_input(cx, attr, constraints);
+    }
 }
 
 /// `[0, 0, -9.81]`: URDF has no gravity; ROS, Pinocchio and Drake take standard gravity along −z.
@@ -330,6 +386,40 @@ struct ModelAttrs<'a> {
     seen_urdf: bool,
     /// `base = [...]`
     base: Option<Vec<ast::ElementaryDecl>>,
+    /// `include = "description.rs"`
+    include: Option<syn::LitStr>,
+}
+
+impl ModelAttrs<'_> {
+    /// Takes what an included description's `#[model]` says and this one does not; its
+    /// coordinates and velocities come first, this one's are added after them.
+    fn inherit(&mut self, base: ModelAttrs<'_>) {
+        self.seen_coordinates |= base.seen_coordinates;
+        self.seen_gravity |= base.seen_gravity;
+        self.malformed |= base.malformed;
+        self.coordinates = match (base.coordinates, self.coordinates.take()) {
+            (Some(mut b), Some(own)) => {
+                b.extend(own);
+                Some(b)
+            }
+            (b, own) => own.or(b),
+        };
+        self.gravity = self.gravity.take().or(base.gravity);
+        let (mine, theirs) = (&mut self.constraints, base.constraints);
+        mine.velocities = match (theirs.velocities, mine.velocities.take()) {
+            (Some(mut b), Some(own)) => {
+                b.extend(own);
+                Some(b)
+            }
+            (b, own) => own.or(b),
+        };
+        mine.null_space = mine.null_space.take().or(theirs.null_space);
+        if self.urdf.is_none() {
+            self.urdf = base.urdf;
+            self.seen_urdf |= base.seen_urdf;
+        }
+        self.base = self.base.take().or(base.base);
+    }
 }
 
 /// `#[model(coordinates(x, alpha), gravity = [0, 0, -g])]`; several `#[model]`s are merged.
@@ -376,6 +466,18 @@ fn parse_model_attr<'a>(cx: &Ctxt, attr: &'a Attribute, model: &mut ModelAttrs<'
                     other,
                     "expected the URDF file's path as a string, relative to the crate's directory, \
                      like `urdf = \"urdf/robot.urdf\"`",
+                ),
+                None => {}
+            },
+            // `include = "descriptions/full_wip.rs"`
+            INCLUDE => match value_of(cx, &entry, key, "\"descriptions/robot.rs\"") {
+                Some(syn::Expr::Lit(syn::ExprLit { lit: syn::Lit::Str(lit), .. })) => {
+                    model.include = Some(lit.clone());
+                }
+                Some(other) => cx.error_spanned_by(
+                    other,
+                    "expected the description file's path as a string, relative to the crate's \
+                     directory, like `include = \"descriptions/robot.rs\"`",
                 ),
                 None => {}
             },

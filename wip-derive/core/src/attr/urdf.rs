@@ -78,37 +78,66 @@ const SNAP_ANGLE: f64 = 1e-6;
 /// Axis components smaller than this (after normalising) are zero.
 const SNAP_AXIS: f64 = 1e-9;
 
-/// Reads `lit`'s file: relative to `CARGO_MANIFEST_DIR`, or, when it is not there, to the
-/// directory of the source file that names it; errors are recorded at `lit`.
-pub fn read(cx: &Ctxt, lit: &LitStr) -> Option<UrdfDecl> {
+/// Reads `lit`'s file: relative to `crate_dir` (`CARGO_MANIFEST_DIR` when `None`), or, when it
+/// is not there, to the directory of the source file that names it; errors are recorded at `lit`.
+pub fn read(cx: &Ctxt, lit: &LitStr, crate_dir: Option<&Path>) -> Option<UrdfDecl> {
     let written = lit.value();
-    let dir = std::env::var_os("CARGO_MANIFEST_DIR").map(PathBuf::from).unwrap_or_default();
-    let beside_source = lit.span().local_file().and_then(|f| Some(f.parent()?.join(&written)));
-    let in_crate = dir.join(&written);
-    let (found, text) = match std::fs::read_to_string(&in_crate) {
-        Ok(text) => (in_crate, text),
-        Err(error) => match beside_source.as_ref().map(|p| (p, std::fs::read_to_string(p))) {
-            Some((path, Ok(text))) => (path.clone(), text),
-            _ => {
-                cx.error_spanned_by(
-                    lit,
-                    format!(
-                        "cannot read the URDF file `{written}`: {error}; the path is relative to \
-                         the crate's directory (the one with its Cargo.toml), like \
-                         `urdf = \"urdf/robot.urdf\"`"
-                    ),
-                );
-                return None;
-            }
-        },
-    };
+    let (found, text) = read_beside(cx, lit, crate_dir, "URDF file", "urdf/robot.urdf")?;
     let reader = Reader { cx, lit, file: display_name(&written, &found) };
     let robot = reader.parse(&text)?;
     let mut decl = reader.declare(&robot)?;
-    if found != dir.join(&written) {
-        decl.path = found.display().to_string();
-    }
+    decl.path = tracked_path(&written, &found, crate_dir);
     Some(decl)
+}
+
+/// The text of the file `lit` names (see [`read`] for where it is looked up), and where it was
+/// found; `what` and `example` word the error.
+pub(crate) fn read_beside(
+    cx: &Ctxt,
+    lit: &LitStr,
+    crate_dir: Option<&Path>,
+    what: &str,
+    example: &str,
+) -> Option<(PathBuf, String)> {
+    let written = lit.value();
+    let dir = match crate_dir {
+        Some(dir) => dir.to_path_buf(),
+        None => std::env::var_os("CARGO_MANIFEST_DIR").map(PathBuf::from).unwrap_or_default(),
+    };
+    let in_crate = dir.join(&written);
+    match std::fs::read_to_string(&in_crate) {
+        Ok(text) => Some((in_crate, text)),
+        Err(error) => {
+            let beside = lit.span().local_file().and_then(|f| Some(f.parent()?.join(&written)));
+            if let Some((path, Ok(text))) = beside.map(|p| (p.clone(), std::fs::read_to_string(p)))
+            {
+                return Some((path, text));
+            }
+            cx.error_spanned_by(
+                lit,
+                format!(
+                    "cannot read the {what} `{written}`: {error}; the path is relative to the \
+                     crate's directory (the one with its Cargo.toml), like `\"{example}\"`"
+                ),
+            );
+            None
+        }
+    }
+}
+
+/// How the generated code names a file it includes for rebuild tracking: as written when it is
+/// in the crate's directory (then `concat!(env!("CARGO_MANIFEST_DIR"), ..)` finds it), else the
+/// path it was found at.
+pub(crate) fn tracked_path(written: &str, found: &Path, crate_dir: Option<&Path>) -> String {
+    let dir = match crate_dir {
+        Some(dir) => dir.to_path_buf(),
+        None => std::env::var_os("CARGO_MANIFEST_DIR").map(PathBuf::from).unwrap_or_default(),
+    };
+    if found == dir.join(written) {
+        written.to_owned()
+    } else {
+        found.display().to_string()
+    }
 }
 
 fn display_name(written: &str, full: &Path) -> String {

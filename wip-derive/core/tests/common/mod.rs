@@ -13,7 +13,9 @@ pub fn models() -> Vec<syn::DeriveInput> {
     for path in paths {
         let source = std::fs::read_to_string(&path).expect("readable model source");
         // A URDF path is relative to the models crate, not to this one.
-        let source = source.replace("urdf = \"", &format!("urdf = \"{dir}/../"));
+        let source = source
+            .replace("urdf = \"", &format!("urdf = \"{dir}/../"))
+            .replace("include = \"", &format!("include = \"{dir}/../"));
         let file = syn::parse_file(&source).expect("model source parses");
         for item in file.items {
             if let syn::Item::Struct(s) = item {
