@@ -121,20 +121,25 @@ pub fn parse(
         parse_model_attr(cx, attr, &mut model);
     }
     let mut sources = Vec::new();
-    let included = match model.include.clone() {
+    let mut included = match model.include.clone() {
         Some(lit) => include::read(cx, &lit, crate_dir, &mut sources),
         None => Vec::new(),
     };
+    let nested = included.iter().filter(|a| a.path() == MODEL).any(|a| {
+        a.parse_args_with(Punctuated::<Entry, Token![,]>::parse_terminated)
+            .is_ok_and(|entries| entries.iter().any(|e| e.key == INCLUDE))
+    });
+    if let (true, Some(lit)) = (nested, &model.include) {
+        cx.error_spanned_by(
+            lit,
+            "an included description cannot include another: merge the two files into one",
+        );
+        included.clear();
+    }
     if !included.is_empty() {
         let mut base = ModelAttrs::default();
         for attr in included.iter().filter(|a| a.path() == MODEL) {
             parse_model_attr(cx, attr, &mut base);
-        }
-        if let (Some(lit), Some(_)) = (&model.include, &base.include) {
-            cx.error_spanned_by(
-                lit,
-                "an included description cannot include another: merge the two files into one",
-            );
         }
         model.inherit(base);
     }
@@ -177,7 +182,9 @@ pub fn parse(
             );
         }
     }
-    if model.seen_urdf {
+    // An include that could not be read has been reported; what it would have given is not.
+    let include_failed = model.seen_include && included.is_empty();
+    if model.seen_urdf || include_failed {
         // The file gives the coordinates, links and (standard) gravity, or its errors are
         // reported instead.
         model.seen_coordinates = true;
@@ -236,7 +243,7 @@ pub fn parse(
             );
         }
     }
-    if links.is_empty() && !model.seen_urdf {
+    if links.is_empty() && !model.seen_urdf && !include_failed {
         cx.error_spanned_by(
             ident,
             format!(
@@ -388,6 +395,8 @@ struct ModelAttrs<'a> {
     base: Option<Vec<ast::ElementaryDecl>>,
     /// `include = "description.rs"`
     include: Option<syn::LitStr>,
+    /// `include = ..` was written, even if malformed or unreadable.
+    seen_include: bool,
 }
 
 impl ModelAttrs<'_> {
@@ -470,7 +479,9 @@ fn parse_model_attr<'a>(cx: &Ctxt, attr: &'a Attribute, model: &mut ModelAttrs<'
                 None => {}
             },
             // `include = "descriptions/full_wip.rs"`
-            INCLUDE => match value_of(cx, &entry, key, "\"descriptions/robot.rs\"") {
+            INCLUDE => match value_of(cx, &entry, key, "\"descriptions/robot.rs\"").inspect(|_| {
+                model.seen_include = true;
+            }) {
                 Some(syn::Expr::Lit(syn::ExprLit { lit: syn::Lit::Str(lit), .. })) => {
                     model.include = Some(lit.clone());
                 }
