@@ -188,3 +188,46 @@ fn urdf_wip_derives_what_the_attribute_model_derives() {
     assert_eq!(limited, [4, 5]);
     assert!(UrdfWip::JOINT_LIMITS.iter().all(|l| l.effort == 2.5 && l.lower == f64::NEG_INFINITY));
 }
+
+/// The UR5 with the forearm's mass a field: the rest of the file's numbers stay folded.
+#[derive(Model, Clone, Copy, Debug)]
+#[model(urdf = "data/urdf/ur5_robot.urdf")]
+#[body(name = forearm_link, mass = m_f)]
+struct Ur5Forearm {
+    m_f: f64,
+}
+
+#[test]
+fn a_body_naming_a_urdf_link_turns_its_number_into_a_field() {
+    use wip_runtime::Parameters;
+    assert_eq!(Ur5Forearm::PARAMETERS, ["m_f"]);
+    let (file, symbolic) = (Ur5 {}, Ur5Forearm { m_f: 2.275 });
+    let mut rng = Rng::new(0x5f);
+    for _ in 0..5 {
+        let q: SVector<f64, 6> = rng.vector(2.0);
+        let qd: SVector<f64, 6> = rng.vector(2.0);
+        assert!(rel_err(&symbolic.mass_matrix(&q), &file.mass_matrix(&q)) < 1e-13);
+        let (hs, hf) = (symbolic.nonlinear_effects(&q, &qd), file.nonlinear_effects(&q, &qd));
+        assert!(rel_err(&hs, &hf) < 1e-13);
+        // M is affine in one link's mass (the centre of mass and tensor stay the file's): the
+        // difference quotient in m_f is the same over any step.
+        let m = |m_f: f64| Ur5Forearm { m_f }.mass_matrix(&q);
+        let (slope_1, slope_2) = (m(3.275) - m(2.275), (m(7.275) - m(2.275)) / 5.0);
+        assert!(rel_err(&slope_1, &slope_2) < 1e-12);
+        assert!(slope_1.amax() > 1e-3, "the forearm's mass enters M");
+    }
+}
+
+#[test]
+fn the_generated_code_is_the_same_for_the_same_file_and_tracks_it() {
+    let source = include_str!("urdf.rs");
+    let dir = env!("CARGO_MANIFEST_DIR");
+    let expand = || wip_snapshot::Snapshot::code().in_crate(dir).of_source(source, Some("Ur5"));
+    let (first, second) = (expand().expect("expands"), expand().expect("expands"));
+    assert_eq!(first, second);
+    // Editing the file rebuilds the crate: the compiler tracks what `include_bytes!` reads.
+    let compact: String = first.split_whitespace().collect();
+    let tracked =
+        r#"include_bytes!(concat!(env!("CARGO_MANIFEST_DIR"),"/","data/urdf/ur5_robot.urdf"))"#;
+    assert!(compact.contains(tracked), "the URDF is not included for rebuild tracking");
+}

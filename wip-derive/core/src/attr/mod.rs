@@ -517,6 +517,7 @@ pub(crate) struct Entry {
     span: SpanRange,
 }
 
+#[allow(clippy::large_enum_variant)] // one short-lived value per key: boxing buys nothing
 pub(crate) enum EntryValue {
     /// `key`
     Bare,

@@ -1159,6 +1159,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::approx_constant)] // the rounded values real URDF files write
     fn snapping_keeps_other_angles() {
         assert_eq!(snap_angle(1.57079632679), std::f64::consts::FRAC_PI_2);
         assert_eq!(snap_angle(-3.14159265359), -std::f64::consts::PI);
