@@ -289,18 +289,21 @@ fn rolling_rows(
     radius: &Poly,
     axle: usize,
     n: usize,
-) -> Result<[Vec<Poly>; 2], String> {
+) -> Result<Vec<Vec<Poly>>, String> {
     let r = kin.world[link].r.clone();
     let a: Vec<Poly> = (0..3).map(|i| r[i][axle].clone()).collect();
     if !a[2].is_zero() {
         return Err(
             "the wheel's axle is not horizontal: rolling on the ground plane z = 0 needs the \
-                    axle (the wheel frame's `axle` axis) to stay horizontal"
+                    axle (the wheel frame's `axle` axis) to stay horizontal, so that the contact \
+                    point is the one straight below the centre (a leaning wheel's contact point \
+                    moves around its rim, which is not supported)"
                 .into(),
         );
     }
     let mut long = Vec::with_capacity(n);
     let mut lat = Vec::with_capacity(n);
+    let mut vertical = Vec::with_capacity(n);
     for j in 0..n {
         let col = kin.jacobian_column(sym, link, j);
         let mut w = vec![Poly::zero(); 3];
@@ -316,14 +319,8 @@ fn rolling_rows(
                 v[i] = sym.add(&v[i], &t);
             }
         }
-        if !v[2].is_zero() {
-            return Err(
-                "the wheel's centre (its frame's origin) moves vertically: rolling on the \
-                        ground plane needs the centre at a constant height"
-                    .into(),
-            );
-        }
-        // v_c = (v_x − ρ ω_y, v_y + ρ ω_x)
+        // The contact point, ρ below the centre, moves with v_c + ω × (−ρ ẑ)
+        // = (v_x − ρ ω_y, v_y + ρ ω_x, v_z).
         let rwy = sym.mul(radius, &w[1]);
         let rwx = sym.mul(radius, &w[0]);
         let cx = sym.sub(&v[0], &rwy);
@@ -335,8 +332,12 @@ fn rolling_rows(
         let t1 = sym.mul(&a[0], &cx);
         let t2 = sym.mul(&a[1], &cy);
         lat.push(sym.add(&t1, &t2));
+        vertical.push(v[2].clone());
     }
-    Ok([long, lat])
+    // A centre that can move vertically (a wheel on a leg) stays on the ground by the contact's
+    // vertical row, v_z = 0: holonomic, the centre's height is the radius. A row that is zero
+    // for every coordinate (the lateral one of a planar model) restricts nothing.
+    Ok([long, lat, vertical].into_iter().filter(|row| row.iter().any(|p| !p.is_zero())).collect())
 }
 
 /// A rolling body must be able to spin about its axle: some coordinate turns it about that axis
@@ -444,9 +445,8 @@ pub fn derive_constraints(
                 check_wheel_spins(sym, model, kin, *link, *axle, *span)?;
                 let radius =
                     sym.from_expr(radius).ok_or_else(|| internal("a radius broke an invariant"))?;
-                let [long, lat] = rolling_rows(sym, kin, *link, &radius, *axle, n)
-                    .map_err(|message| ConstraintError { span: *span, message })?;
-                vec![long, lat]
+                rolling_rows(sym, kin, *link, &radius, *axle, n)
+                    .map_err(|message| ConstraintError { span: *span, message })?
             }
         };
         for r in new_rows {
