@@ -9,7 +9,7 @@ use proc_macro::TokenStream;
 /// Derives `wip_runtime::Model` from `#[model(...)]` and `#[body(...)]` attributes.
 ///
 /// See the `wip-runtime` crate documentation for the description language.
-#[proc_macro_derive(Model, attributes(model, body, constraint, rolling, input))]
+#[proc_macro_derive(Model, attributes(model, body, constraint, rolling, input, holonomic))]
 pub fn derive_model(input: TokenStream) -> TokenStream {
     let input = syn::parse_macro_input!(input as syn::DeriveInput);
     wip_derive_core::expand(&input).into()

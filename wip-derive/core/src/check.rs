@@ -1146,6 +1146,50 @@ fn check_constraints(
                 }
                 rows.push(ConstraintRow::Explicit { row: entries, span: *span });
             }
+            ast::RowDecl::Holonomic { body, point, to, at, axes, span } => {
+                let link = link_index(body);
+                let other = to.as_ref().map(&link_index);
+                let lower = |p: &Option<[ast::Expr; 3]>| -> Option<[model::Expr; 3]> {
+                    match p {
+                        Some(p) => {
+                            let [x, y, z] = p.each_ref().map(|e| constant(e, "a point"));
+                            Some([x?, y?, z?])
+                        }
+                        None => Some(zeros()),
+                    }
+                };
+                if to.as_ref() == Some(body) {
+                    cx.error_spanned_by(
+                        to.as_ref().expect("compared"),
+                        "a body's two points keep their distance anyway: name another body in \
+                         `to`, or leave `to` out to hold the point to the world",
+                    );
+                    complete = false;
+                }
+                match (link, other, lower(point), lower(at)) {
+                    (Some(link), None, Some(point), Some(at)) if to.is_none() => {
+                        rows.push(ConstraintRow::Holonomic {
+                            link,
+                            point,
+                            other: None,
+                            at,
+                            axes: axes.clone(),
+                            span: *span,
+                        });
+                    }
+                    (Some(link), Some(Some(o)), Some(point), Some(at)) => {
+                        rows.push(ConstraintRow::Holonomic {
+                            link,
+                            point,
+                            other: Some(o),
+                            at,
+                            axes: axes.clone(),
+                            span: *span,
+                        });
+                    }
+                    _ => complete = false,
+                }
+            }
             ast::RowDecl::Rolling { body, radius, axle, span } => {
                 let link = link_index(body);
                 let radius = constant(radius, "a wheel radius");

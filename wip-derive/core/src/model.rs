@@ -74,6 +74,23 @@ pub enum ConstraintRow {
         /// The attribute.
         span: Span,
     },
+    /// A position-level constraint: the world coordinates `axes` of `point` (in link `link`'s
+    /// frame) equal those of `at` (in link `other`'s frame, or the world's). Its rows of A(q) are
+    /// the derivatives of that difference; they integrate by construction.
+    Holonomic {
+        /// The link carrying the point.
+        link: usize,
+        /// The point, parameter-only.
+        point: [Expr; 3],
+        /// The other link; `None`: the world.
+        other: Option<usize>,
+        /// The other point, parameter-only.
+        at: [Expr; 3],
+        /// World axes, 0 = x.
+        axes: Vec<usize>,
+        /// The attribute.
+        span: Span,
+    },
     /// A wheel (link index) rolling without slipping on the ground plane z = 0: its contact
     /// point, `radius` below the wheel centre (the link origin), has zero velocity.
     Rolling {

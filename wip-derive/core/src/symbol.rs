@@ -70,6 +70,16 @@ pub const BODY: Symbol = Symbol("body");
 pub const RADIUS: Symbol = Symbol("radius");
 /// `axle = y` in `#[rolling]`
 pub const AXLE: Symbol = Symbol("axle");
+/// `#[holonomic(body = foot, point = [..], to = body, at = [..], axes = [x, z])]`: a
+/// position-level constraint φ(q) = 0 between a point of a body and a point of another body or
+/// of the world.
+pub const HOLONOMIC: Symbol = Symbol("holonomic");
+/// `to = link` in `#[holonomic]`
+pub const TO: Symbol = Symbol("to");
+/// `at = [..]` in `#[holonomic]`
+pub const AT: Symbol = Symbol("at");
+/// `axes = [x, z]` in `#[holonomic]`
+pub const AXES: Symbol = Symbol("axes");
 /// `#[input(...)]`: an actuator or an external force.
 pub const INPUT: Symbol = Symbol("input");
 /// `torque = [..]` in `#[input]`
@@ -88,6 +98,8 @@ pub const MODEL_KEYS: &[Symbol] =
 pub const CONSTRAINT_KEYS: &[Symbol] = &[ROW];
 /// The keys `#[rolling(...)]` accepts.
 pub const ROLLING_KEYS: &[Symbol] = &[BODY, RADIUS, AXLE];
+/// The keys `#[holonomic(...)]` accepts.
+pub const HOLONOMIC_KEYS: &[Symbol] = &[BODY, POINT, TO, AT, AXES];
 /// The keys `#[input(...)]` accepts.
 pub const INPUT_KEYS: &[Symbol] = &[NAME, TORQUE, FORCE, BODY, REACTION, POINT];
 /// The keys `#[body(...)]` accepts, in the order the messages list them.

@@ -60,6 +60,23 @@ pub enum RowDecl {
         /// The whole attribute.
         span: Span,
     },
+    /// `#[holonomic(body = a, point = [..], to = b, at = [..], axes = [x, z])]`: the world
+    /// coordinates `axes` of `point` (in `body`'s frame) equal those of `at` (in `to`'s frame,
+    /// or the world's when `to` is absent).
+    Holonomic {
+        /// The body carrying the point.
+        body: Ident,
+        /// The point in its frame (origin when absent).
+        point: Option<[Expr; 3]>,
+        /// The other body; `None`: the world.
+        to: Option<Ident>,
+        /// The point of the other body (or of the world), origin when absent.
+        at: Option<[Expr; 3]>,
+        /// World axes constrained (0 = x, 1 = y, 2 = z), in the order written.
+        axes: Vec<usize>,
+        /// The whole attribute.
+        span: Span,
+    },
     /// `#[rolling(body = wheel, radius = r, axle = y)]`
     Rolling {
         /// The wheel link.

@@ -8,8 +8,8 @@ use super::expr::{parse_expr, parse_state_expr, parse_vector3};
 use super::{entries, value_of, Entry, EntryValue, Keys};
 use crate::ctxt::{Ctxt, SpanRange};
 use crate::symbol::{
-    AXLE, BODY, CONSTRAINT, CONSTRAINT_KEYS, FORCE, INPUT, INPUT_KEYS, NAME, POINT, RADIUS,
-    REACTION, ROLLING, ROLLING_KEYS, ROW, TORQUE,
+    AT, AXES, AXLE, BODY, CONSTRAINT, CONSTRAINT_KEYS, FORCE, HOLONOMIC, HOLONOMIC_KEYS, INPUT,
+    INPUT_KEYS, NAME, POINT, RADIUS, REACTION, ROLLING, ROLLING_KEYS, ROW, TO, TORQUE,
 };
 
 fn attr_span(attr: &Attribute) -> proc_macro2::Span {
@@ -106,6 +106,75 @@ pub fn parse_rolling(cx: &Ctxt, attr: &Attribute, out: &mut ConstraintsDecl) {
     if let (Some(body), Some(radius), Some(axle)) = (body, radius, axle) {
         out.rows.push(RowDecl::Rolling { body, radius, axle, span: attr_span(attr) });
     }
+}
+
+/// `#[holonomic(body = coupler, point = [l, 0, 0], to = rocker, at = [0, 0, 0], axes = [x, z])]`
+/// (a loop closure) or `#[holonomic(body = foot, axes = [z])]` (a point on the ground plane).
+pub fn parse_holonomic(cx: &Ctxt, attr: &Attribute, out: &mut ConstraintsDecl) {
+    out.first.get_or_insert(attr_span(attr));
+    let mut keys = Keys::default();
+    let (mut body, mut point, mut to, mut at) = (None, None, None, None);
+    let mut axes = Some(vec![0, 1, 2]);
+    let usage = "#[holonomic(body = coupler, point = [l, 0, 0], to = rocker, axes = [x, z])]";
+    let Some(list) = entries(cx, attr, usage) else {
+        return;
+    };
+    for entry in &list {
+        let Some((key, word)) = keys.key_of(cx, entry, HOLONOMIC, HOLONOMIC_KEYS) else {
+            continue;
+        };
+        let Some(value) = value_of(cx, entry, key, "..") else { continue };
+        match word {
+            // `body = coupler`
+            BODY => body = ident_value(cx, key, value, "coupler"),
+            // `point = [x, y, z]` in the body's frame
+            POINT => point = parse_vector3(cx, key, value, "[l, 0, 0]"),
+            // `to = rocker`
+            TO => to = ident_value(cx, key, value, "rocker"),
+            // `at = [x, y, z]` in `to`'s frame (or the world's)
+            AT => at = parse_vector3(cx, key, value, "[0, 0, 0]"),
+            // `axes = [x, z]`
+            AXES => axes = parse_axes(cx, value),
+            _ => {}
+        }
+    }
+    if !keys.seen(BODY) {
+        cx.error_spanned_by(attr, format!("`#[holonomic(...)]` needs `body = ..`, like `{usage}`"));
+    }
+    if let (Some(body), Some(axes)) = (body, axes) {
+        out.rows.push(RowDecl::Holonomic { body, point, to, at, axes, span: attr_span(attr) });
+    }
+}
+
+/// `[x, z]`: distinct world axes, at least one.
+fn parse_axes(cx: &Ctxt, value: &syn::Expr) -> Option<Vec<usize>> {
+    let hint = "`axes` lists the world axes the two points share, like `axes = [x, z]`";
+    let syn::Expr::Array(array) = value else {
+        cx.error_spanned_by(value, hint);
+        return None;
+    };
+    let mut axes = Vec::new();
+    for e in &array.elems {
+        let axis = match e {
+            syn::Expr::Path(p) if p.path.is_ident("x") => 0,
+            syn::Expr::Path(p) if p.path.is_ident("y") => 1,
+            syn::Expr::Path(p) if p.path.is_ident("z") => 2,
+            _ => {
+                cx.error_spanned_by(e, format!("{hint}: each is `x`, `y` or `z`"));
+                return None;
+            }
+        };
+        if axes.contains(&axis) {
+            cx.error_spanned_by(e, "this axis is listed twice in `axes`: remove one");
+            return None;
+        }
+        axes.push(axis);
+    }
+    if axes.is_empty() {
+        cx.error_spanned_by(value, format!("{hint}: it needs at least one"));
+        return None;
+    }
+    Some(axes)
 }
 
 /// `#[input(name = tau, torque = [0, 1, 0], body = wheel, reaction = pendulum)]` or

@@ -24,8 +24,8 @@ use self::ast::{ExprKind, LinkDecl, ModelDecl, ParameterDecl};
 use crate::ctxt::{closest, quoted_list, Ctxt, SpanRange};
 use crate::model::ScalarType;
 use crate::symbol::{
-    Symbol, BASE, CONSTRAINT, COORDINATES, GRAVITY, INCLUDE, INPUT, LINK, MODEL, MODEL_KEYS,
-    NULL_SPACE, ROLLING, URDF, VELOCITIES,
+    Symbol, BASE, CONSTRAINT, COORDINATES, GRAVITY, HOLONOMIC, INCLUDE, INPUT, LINK, MODEL,
+    MODEL_KEYS, NULL_SPACE, ROLLING, URDF, VELOCITIES,
 };
 
 /// Parses the derive input. `None` when it is not a struct with named fields: then the
@@ -284,6 +284,8 @@ fn parse_item(
         constraint::parse_rolling(cx, attr, constraints);
     } else if attr.path() == INPUT {
         constraint::parse_input(cx, attr, constraints);
+    } else if attr.path() == HOLONOMIC {
+        constraint::parse_holonomic(cx, attr, constraints);
     }
 }
 

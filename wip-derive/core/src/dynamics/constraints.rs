@@ -340,6 +340,62 @@ fn rolling_rows(
     Ok([long, lat, vertical].into_iter().filter(|row| row.iter().any(|p| !p.is_zero())).collect())
 }
 
+/// The rows of A(q) of a position-level constraint: for each world axis k of `axes`, the
+/// derivatives ∂/∂q_j of the k-th world coordinate of `point` (of link `a`) minus that of `at`
+/// (of link `b`, or fixed in the world).
+fn holonomic_rows(
+    sym: &mut Sym,
+    kin: &Kinematics,
+    (a, point): (usize, &[Poly; 3]),
+    b: Option<(usize, &[Poly; 3])>,
+    axes: &[usize],
+    n: usize,
+) -> Vec<Vec<Poly>> {
+    let mut rows = vec![Vec::with_capacity(n); axes.len()];
+    for j in 0..n {
+        let mut velocity = point_velocity(sym, kin, a, point, j);
+        if let Some((b, at)) = b {
+            let other = point_velocity(sym, kin, b, at, j);
+            velocity = [0, 1, 2].map(|k| sym.sub(&velocity[k], &other[k]));
+        }
+        for (row, &k) in rows.iter_mut().zip(axes) {
+            row.push(velocity[k].clone());
+        }
+    }
+    rows
+}
+
+/// World velocity of a body point per unit q̇_j: R (v + ω × p), with ω, v the link's
+/// body-frame Jacobian column and R its world orientation.
+fn point_velocity(
+    sym: &mut Sym,
+    kin: &Kinematics,
+    link: usize,
+    p: &[Poly; 3],
+    j: usize,
+) -> [Poly; 3] {
+    let col = kin.jacobian_column(sym, link, j);
+    let w = [&col[0], &col[1], &col[2]];
+    let cross = |sym: &mut Sym, a: usize, b: usize| {
+        let t1 = sym.mul(w[a], &p[b]);
+        let t2 = sym.mul(w[b], &p[a]);
+        sym.sub(&t1, &t2)
+    };
+    let wxp = [cross(sym, 1, 2), cross(sym, 2, 0), cross(sym, 0, 1)];
+    let u: Vec<Poly> = (0..3).map(|k| sym.add(&col[3 + k], &wxp[k])).collect();
+    let r = kin.world[link].r.clone();
+    [0, 1, 2].map(|i| {
+        let mut s = Poly::zero();
+        for k in 0..3 {
+            if !r[i][k].is_zero() {
+                let t = sym.mul(&r[i][k], &u[k]);
+                s = sym.add(&s, &t);
+            }
+        }
+        s
+    })
+}
+
 /// A rolling body must be able to spin about its axle: some coordinate turns it about that axis
 /// of its own frame.
 ///
@@ -399,7 +455,9 @@ fn proportional(sym: &mut Sym, row: &[Poly], other: &[Poly]) -> bool {
 
 fn constraint_span(model: &Model, origin: usize) -> Span {
     match &model.constraints.rows[origin] {
-        ConstraintRow::Explicit { span, .. } | ConstraintRow::Rolling { span, .. } => *span,
+        ConstraintRow::Explicit { span, .. }
+        | ConstraintRow::Rolling { span, .. }
+        | ConstraintRow::Holonomic { span, .. } => *span,
     }
 }
 
@@ -440,6 +498,29 @@ pub fn derive_constraints(
                     .collect::<Option<Vec<_>>>()
                     .ok_or_else(|| internal("a constraint row broke a checked invariant"))?;
                 vec![polys]
+            }
+            ConstraintRow::Holonomic { link, point, other, at, axes, span } => {
+                let mut lower = |p: &[crate::model::Expr; 3]| -> Option<[Poly; 3]> {
+                    let [x, y, z] = p.each_ref().map(|e| sym.from_expr(e));
+                    Some([x?, y?, z?])
+                };
+                let (point, at) = lower(point)
+                    .zip(lower(at))
+                    .ok_or_else(|| internal("a point broke a checked invariant"))?;
+                let rows =
+                    holonomic_rows(sym, kin, (*link, &point), other.map(|o| (o, &at)), axes, n);
+                if let Some(k) = rows.iter().position(|row| row.iter().all(Poly::is_zero)) {
+                    let axis = ["x", "y", "z"][axes[k]];
+                    return Err(ConstraintError {
+                        span: *span,
+                        message: format!(
+                            "this constraint's {axis} row is identically zero: no coordinate moves the \
+                             two points apart along {axis}, so it holds by itself; remove `{axis}` \
+                             from `axes`"
+                        ),
+                    });
+                }
+                rows
             }
             ConstraintRow::Rolling { link, radius, axle, span } => {
                 check_wheel_spins(sym, model, kin, *link, *axle, *span)?;
