@@ -1211,3 +1211,116 @@ fn verify_markdown_is_one_table_per_section() {
     assert_eq!(table_rows, json["rows"].as_array().unwrap().len());
     assert!(md.contains("| 3.80 (no reaction) | agrees |"), "{md}");
 }
+
+// ---------------------------------------------------------------------------------------------
+// URDF files and sources derived at run time: `equations --urdf` and `check`.
+
+/// `path` in the workspace, as an argument.
+fn in_workspace(path: &str) -> String {
+    format!("{}/../{path}", env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn equations_of_a_urdf_are_derived_at_run_time() {
+    let o = wip(&["equations", "--urdf", &in_workspace("tests/data/urdf/ur5_robot.urdf")]);
+    let out = stdout(&o);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.contains("(Ur5)\n\nUr5: q = (shoulder_pan_joint, "), "{}", &out[..200]);
+    assert!(out.contains("M[1][1] = "), "the mass matrix");
+    assert!(out.contains("G[6] = "), "the gravity vector");
+    assert!(out.contains("\nconstants: "), "the constants");
+    let counts = out.lines().find(|l| l.starts_with("mass_matrix (")).unwrap_or_default();
+    assert!(counts.contains(" mul, ") && counts.ends_with(" sin_cos"), "the counts: {counts}");
+    let o = wip(&[
+        "equations",
+        "--urdf",
+        &in_workspace("tests/data/urdf_own/pendulum.urdf"),
+        "--coordinates",
+        "x",
+        "--base",
+        "trans_x(x)",
+        "--latex",
+    ]);
+    let out = stdout(&o);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.starts_with("% wip equations --urdf "), "{out}");
+    assert!(out.contains("\\begin{align*}\nM_{11} &= "), "{out}");
+    assert!(out.contains("% plan (per generated function"), "{out}");
+    assert!(out.is_ascii(), "{out}");
+}
+
+#[test]
+fn check_reports_the_forms_and_costs_of_a_urdf() {
+    let file = in_workspace("tests/data/urdf_own/offaxis.urdf");
+    let o = wip(&["check", &file]);
+    let out = stdout(&o);
+    assert!(o.status.success(), "{out}\n{}", stderr(&o));
+    assert!(out.starts_with(&format!("{file}: `")), "{out}");
+    assert!(out.contains("derives; q = ("), "{out}");
+    assert!(out.contains(" bytes of tokens; "), "{out}");
+    for needle in ["expansion ", "function", "instructions", "mass_matrix", "(chosen by cost)"] {
+        assert!(out.contains(needle), "`{needle}` in\n{out}");
+    }
+}
+
+#[test]
+fn check_names_the_line_of_a_urdf_error() {
+    let file = in_workspace("tests/ui/urdf/zero_axis.urdf");
+    let o = wip(&["check", &file]);
+    assert_fails(
+        &o,
+        1,
+        &[&format!("{file}: `R` does not derive"), &format!("{file}:7:5: "), "axis of zero length"],
+    );
+}
+
+#[test]
+fn check_derives_the_models_of_a_rust_source() {
+    let o = wip(&["check", &in_workspace("models/src/full_wip.rs")]);
+    let out = stdout(&o);
+    assert!(o.status.success(), "{out}\n{}", stderr(&o));
+    assert!(out.contains("`FullWip` derives; q = (x, y, theta, alpha, theta_r, theta_l)"), "{out}");
+    assert!(out.contains("forward_dynamics"), "{out}");
+}
+
+#[test]
+fn check_names_the_line_of_an_error_in_a_rust_source() {
+    let dir = scratch("check-source");
+    let source = "use wip_runtime::Model;\n\n#[derive(Model)]\n\
+                  #[model(coordinates(alpha), gravity = [0, 0, -g])]\n\
+                  #[body(name = arm, frame = [rot_y(beta)], mass = m)]\n\
+                  pub struct Arm { pub m: f64, pub g: f64 }\n";
+    std::fs::write(dir.join("arm.rs"), source).unwrap();
+    let o = wip_in(&dir, &["check", "arm.rs"]);
+    assert_fails(&o, 1, &["arm.rs: `Arm` does not derive", "arm.rs:5:"]);
+    std::fs::write(dir.join("broken.rs"), "struct A {\n").unwrap();
+    assert_fails(&wip_in(&dir, &["check", "broken.rs"]), 1, &["broken.rs does not parse"]);
+}
+
+#[test]
+fn check_and_equations_refuse_bad_input() {
+    let dir = scratch("check-input");
+    std::fs::write(dir.join("notes.txt"), "not xml").unwrap();
+    std::fs::write(dir.join("page.xml"), "<html/>").unwrap();
+    std::fs::write(dir.join("empty.rs"), "fn main() {}\n").unwrap();
+    let ur5 = in_workspace("tests/data/urdf/ur5_robot.urdf");
+    let cases: &[(&[&str], &[&str])] = &[
+        (&["check", "missing.urdf"], &["cannot read missing.urdf"]),
+        (&["equations", "--urdf", "missing.urdf"], &["cannot read missing.urdf"]),
+        (&["check", "notes.txt"], &["notes.txt is neither a URDF", "nor a Rust source"]),
+        (&["check", "page.xml"], &["page.xml is not a URDF: its root element is `<html>`"]),
+        (&["check", "empty.rs"], &["no struct with `#[model(...)]` in empty.rs"]),
+        (&["equations", "--urdf", &ur5, "--base", "trans_x(x"], &["--base `trans_x(x`: "]),
+        (&["equations", "--urdf", &ur5, "--coordinates", "x y"], &["--coordinates `x y`: "]),
+        (&["equations", "--base", "trans_x(x)"], &["--base only applies to --urdf FILE"]),
+        (&["equations", "--urdf", &ur5, "--model", "pendulum"], &["cannot be used with"]),
+        (&["check", "empty.rs", "--gravity", "0, 0, -1"], &["--gravity only applies to a URDF"]),
+    ];
+    for (args, needles) in cases {
+        assert_fails(&wip_in(&dir, args), 2, needles);
+    }
+    // A URDF that does not derive is bad input to `equations`.
+    let zero_axis = in_workspace("tests/ui/urdf/zero_axis.urdf");
+    assert_fails(&wip(&["equations", "--urdf", &zero_axis]), 2, &[":7:5: "]);
+    assert!(leftovers(&dir, &["notes.txt", "page.xml", "empty.rs"]).is_empty(), "writes nothing");
+}

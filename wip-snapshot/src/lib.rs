@@ -28,8 +28,8 @@
 //!
 //! A snapshot shows change, not correctness: keep a numerical test next to each one.
 
-use proc_macro2::{TokenStream, TokenTree};
-use syn::{DeriveInput, Item};
+use proc_macro2::TokenStream;
+use syn::DeriveInput;
 
 /// Expands the model `name` (or the only `#[model]` struct) of `source`: the generated code,
 /// pretty-printed.
@@ -113,40 +113,32 @@ impl Snapshot {
     ///
     /// The model has errors, or the generated code does not parse.
     pub fn of_input(&self, input: &DeriveInput) -> Result<String, String> {
-        let model = wip_derive_core::check::from_derive_input(input).map_err(|errors| {
-            let messages: Vec<String> = errors.iter().map(ToString::to_string).collect();
-            format!("`{}` has errors:\n{}", input.ident, messages.join("\n"))
-        })?;
-        let derived = wip_derive_core::dynamics::derive(&model)
-            .map_err(|e| format!("`{}` has errors:\n{}", input.ident, e.message))?;
-        let plan = wip_derive_core::plan::plan(&derived);
-        let tokens = wip_derive_core::emit::emit(&model, &derived, &plan);
+        let (tokens, plan) =
+            wip_derive_core::inspect::expand_with_plan(input).map_err(|errors| {
+                let messages: Vec<String> = errors.iter().map(ToString::to_string).collect();
+                format!("`{}` has errors:\n{}", input.ident, messages.join("\n"))
+            })?;
         if self.max_code_bytes > 0 {
             let code = pretty(tokens.clone())?;
             if code.len() <= self.max_code_bytes {
                 return Ok(code);
             }
         }
-        let equations = equations_text(tokens).ok_or_else(|| {
-            "internal error: the generated code has no `EQUATIONS_TEXT`; please report this model"
-                .to_owned()
-        })?;
+        let equations = wip_derive_core::inspect::str_constant(&tokens, "EQUATIONS_TEXT")
+            .ok_or_else(|| {
+                "internal error: the generated code has no `EQUATIONS_TEXT`; please report this \
+                 model"
+                    .to_owned()
+            })?;
         Ok(plan_snapshot(&plan.summary(), &equations, self.max_equation_bytes))
     }
 }
 
 /// The model `name`, or the only struct with `#[model(...)]`, of a file's text.
 fn find_model(source: &str, name: Option<&str>) -> Result<DeriveInput, String> {
-    let file = syn::parse_file(source).map_err(|e| format!("the source does not parse: {e}"))?;
-    let mut models: Vec<syn::ItemStruct> = file
-        .items
-        .into_iter()
-        .filter_map(|item| match item {
-            Item::Struct(s) if s.attrs.iter().any(|a| a.path().is_ident("model")) => Some(s),
-            _ => None,
-        })
-        .collect();
-    let names = |models: &[syn::ItemStruct]| -> String {
+    let mut models = wip_derive_core::inspect::models_in_source(source)
+        .map_err(|e| format!("the source does not parse: {e}"))?;
+    let names = |models: &[DeriveInput]| -> String {
         let names: Vec<String> = models.iter().map(|s| format!("`{}`", s.ident)).collect();
         names.join(", ")
     };
@@ -183,7 +175,7 @@ fn find_model(source: &str, name: Option<&str>) -> Result<DeriveInput, String> {
             }
         },
     };
-    syn::parse2(quote::ToTokens::to_token_stream(&found)).map_err(|e| e.to_string())
+    Ok(found)
 }
 
 /// Generated tokens as pretty-printed items.
@@ -191,34 +183,6 @@ fn pretty(tokens: TokenStream) -> Result<String, String> {
     let file: syn::File = syn::parse2(tokens)
         .map_err(|e| format!("internal error: the generated code does not parse: {e}"))?;
     Ok(prettyplease::unparse(&file))
-}
-
-/// The value of `const EQUATIONS_TEXT: &'static str = "..";` in the generated tokens: the same
-/// text as the compiled model's constant.
-fn equations_text(tokens: TokenStream) -> Option<String> {
-    let mut trees = tokens.into_iter();
-    while let Some(tree) = trees.next() {
-        match tree {
-            TokenTree::Group(g) => {
-                if let Some(text) = equations_text(g.stream()) {
-                    return Some(text);
-                }
-            }
-            TokenTree::Ident(i) if i == "EQUATIONS_TEXT" => {
-                // `: & 'static str = "…"`: the literal after the `=`.
-                let mut rest = trees
-                    .by_ref()
-                    .skip_while(|t| !matches!(t, TokenTree::Punct(p) if p.as_char() == '='));
-                rest.next();
-                let TokenTree::Literal(lit) = rest.next()? else { return None };
-                return syn::parse2::<syn::LitStr>(TokenTree::Literal(lit).into())
-                    .ok()
-                    .map(|s| s.value());
-            }
-            _ => {}
-        }
-    }
-    None
 }
 
 /// The plan summary and the equations (as their size and a digest past `shown` bytes).

@@ -13,26 +13,29 @@ use std::fmt::Write as _;
 /// less the label and the indent.
 pub const LINE_BUDGET: usize = 50;
 
-/// A fragment to `\input` into a document that loads `amsmath`.
-pub fn fragment(name: &str, type_name: &str, derived: &str) -> String {
+/// A fragment to `\input` into a document that loads `amsmath`; `option` is how the model was
+/// named (`--model` or `--urdf`), `name` its name or file.
+pub fn fragment(option: &str, name: &str, type_name: &str, derived: &str) -> String {
     let mut out = format!(
-        "% wip equations --model {name} ({type_name})\n\
-         % Needs \\usepackage{{amsmath}}; ASCII only, so no input encoding is needed.\n"
+        "% wip equations {option} {} ({type_name})\n\
+         % Needs \\usepackage{{amsmath}}; ASCII only, so no input encoding is needed.\n",
+        comment(name)
     );
     out.push_str(&body(derived));
     out
 }
 
 /// A standalone document: `pdflatex FILE.tex` compiles it unchanged.
-pub fn document(name: &str, type_name: &str, derived: &str) -> String {
+pub fn document(option: &str, name: &str, type_name: &str, derived: &str) -> String {
     format!(
-        "% wip equations --model {name} ({type_name}) --latex-document\n\
+        "% wip equations {option} {} ({type_name}) --latex-document\n\
          \\documentclass[10pt]{{article}}\n\
          \\usepackage{{amsmath}}\n\
          \\begin{{document}}\n\
          \\section*{{Equations of motion of \\texttt{{{}}} (\\texttt{{{}}})}}\n\
          $M(q)\\,\\ddot q + C(q,\\dot q)\\,\\dot q + G(q) = \\tau$, with $P$ the potential \
          energy and $v_i$ the shared intermediates.\n\n{}\\end{{document}}\n",
+        comment(name),
         text(name),
         text(type_name),
         body(derived)
@@ -266,7 +269,7 @@ mod tests {
             "% X: q = (θ)\n\\begin{{aligned}}\nM_{{11}} &= {} \\\\\n\\end{{aligned}}\nΔ* = ν\n",
             long.join(" + ")
         );
-        let out = fragment("x", "X", &derived);
+        let out = fragment("--model", "x", "X", &derived);
         assert!(out.is_ascii(), "{out}");
         let lines = out.lines().filter(|l| l.contains('&'));
         assert!(lines.clone().count() > 5, "{out}");

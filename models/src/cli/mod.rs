@@ -1,4 +1,5 @@
-//! The `wip` command: the demo, `list`, `simulate`, `equations`, `verify` and `identify`.
+//! The `wip` command: the demo, `list`, `simulate`, `equations`, `check`, `verify` and
+//! `identify`.
 //!
 //! Exit status: 0 on success, 1 when a run ends early (the robot falls, the state diverges, the
 //! integrator fails) or an output cannot be written, 2 for bad input (unknown names, malformed
@@ -9,6 +10,7 @@ pub mod catalogue;
 pub mod demo;
 pub mod error;
 pub mod identify;
+pub mod inspect;
 pub mod latex;
 pub mod output;
 pub mod params;
@@ -34,7 +36,7 @@ use self::registry::{find, Entry, Report, Request, MODELS};
 use self::scenario::{ControllerKind, IntegratorKind, Push, Settings, MAX_SAMPLES, MAX_STEPS};
 
 /// Closed-form multibody dynamics of wheeled inverted pendulums and their relatives: simulate,
-/// print the derived equations, verify them, identify their parameters.
+/// print the derived equations, verify them, identify their parameters; derive a URDF's.
 ///
 /// Without a subcommand, runs the demo: the full WIP balancing from a 10° tilt under LQR, an
 /// unforced energy and constraint check, and the verification status.
@@ -60,8 +62,16 @@ pub enum Command {
     List,
     /// Simulate a model and print a summary; write the run as CSV and SVG on request.
     Simulate(Box<SimulateArgs>),
-    /// Print a model's derived equations (M, C q̇, G, P; constraint classification if any).
+    /// Print a model's derived equations (M, C q̇, G, P; constraint classification if any), or a
+    /// URDF file's, derived now (`--urdf FILE`).
     Equations(EquationsArgs),
+    /// Whether a URDF file or a Rust source derives, and what its generated code costs.
+    ///
+    /// Derives at run time, as `#[derive(Model)]` would: for each model, every error with its
+    /// file:line:column (exit status 1), or the time the expansion takes, the size of the
+    /// generated tokens and, per generated function, the form chosen, the program's length and
+    /// its operations per call. Prints only; writes nothing.
+    Check(CheckArgs),
     /// Every parameter of a model with its default, unit and meaning; `--toml` writes them as a
     /// file that `simulate --params` reads back.
     Params(ParamsArgs),
@@ -133,14 +143,36 @@ pub struct SimulateArgs {
 #[derive(Debug, Args)]
 pub struct EquationsArgs {
     /// The model (default: full-wip).
-    #[arg(long, short, value_name = "NAME", value_parser = find)]
+    #[arg(long, short, value_name = "NAME", value_parser = find, conflicts_with = "urdf")]
     pub model: Option<&'static Entry>,
+    /// A URDF file instead of a model: its equations derived now by the derive's engine, as
+    /// `#[model(urdf = "FILE")]` would derive them, with the plan (per generated function the
+    /// form, instructions and operations).
+    #[arg(long, value_name = "FILE")]
+    pub urdf: Option<PathBuf>,
+    /// The URDF's base and gravity.
+    #[command(flatten)]
+    pub options: inspect::UrdfOptions,
     /// LaTeX instead of plain text: a fragment to `\input` into a document that loads amsmath.
     #[arg(long, conflicts_with = "latex_document")]
     pub latex: bool,
     /// LaTeX as a standalone document that pdflatex compiles.
     #[arg(long)]
     pub latex_document: bool,
+}
+
+/// `wip check`.
+#[derive(Debug, Args)]
+#[command(after_help = "Exit status: 0 every model derives, 1 one does not (its errors on \
+    standard error), 2 bad input (no such file, neither a URDF nor a Rust source, bad option).")]
+pub struct CheckArgs {
+    /// A URDF file, or a Rust source file (`*.rs`) with `#[derive(Model)]` structs at its top
+    /// level.
+    #[arg(value_name = "FILE")]
+    pub file: PathBuf,
+    /// The URDF's base and gravity.
+    #[command(flatten)]
+    pub options: inspect::UrdfOptions,
 }
 
 /// `wip params`.
@@ -377,22 +409,8 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Simulate(args) => simulate(&args),
-        Command::Equations(args) => {
-            let entry = match args.model {
-                Some(entry) => entry,
-                None => find("full-wip").map_err(CliError::Failed)?,
-            };
-            let (name, type_name) = (entry.name, entry.type_name);
-            let text = if args.latex {
-                latex::fragment(name, type_name, &(entry.equations)(true))
-            } else if args.latex_document {
-                latex::document(name, type_name, &(entry.equations)(true))
-            } else {
-                format!("{name} ({type_name})\n\n{}", (entry.equations)(false))
-            };
-            emit(&text)?;
-            Ok(ExitCode::SUCCESS)
-        }
+        Command::Equations(args) => equations(&args),
+        Command::Check(args) => check(&args),
         Command::Params(args) => {
             let e = args.model;
             let parameters = (e.parameter_docs)();
@@ -417,6 +435,50 @@ pub fn list() -> String {
         let _ = writeln!(out, "{:<width$} {dims:<7} {}", e.name, e.description);
     }
     out
+}
+
+/// `wip equations`: a model's compiled equations, or a URDF's, derived now.
+fn equations(args: &EquationsArgs) -> Result<ExitCode, CliError> {
+    let text = if let Some(path) = &args.urdf {
+        let source = inspect::read_urdf(path, &args.options)?;
+        let latex = (args.latex || args.latex_document).then_some(args.latex_document);
+        inspect::equations(&source, latex)?
+    } else {
+        args.options.refuse("--urdf FILE")?;
+        let entry = match args.model {
+            Some(entry) => entry,
+            None => find("full-wip").map_err(CliError::Failed)?,
+        };
+        let (name, type_name) = (entry.name, entry.type_name);
+        if args.latex {
+            latex::fragment("--model", name, type_name, &(entry.equations)(true))
+        } else if args.latex_document {
+            latex::document("--model", name, type_name, &(entry.equations)(true))
+        } else {
+            format!("{name} ({type_name})\n\n{}", (entry.equations)(false))
+        }
+    };
+    emit(&text)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `wip check`: the report of every model that derives on standard output, then the errors of
+/// those that do not (exit status 1).
+fn check(args: &CheckArgs) -> Result<ExitCode, CliError> {
+    let source = inspect::read_any(&args.file, &args.options)?;
+    let (expansions, errors) = inspect::expand_all(&source);
+    let reports: Vec<String> =
+        expansions.iter().map(|e| inspect::report(&source.shown, e)).collect();
+    emit(&reports.join("\n"))?;
+    if errors.is_empty() {
+        Ok(ExitCode::SUCCESS)
+    } else {
+        Err(CliError::failed(format!(
+            "{}: {}",
+            source.shown,
+            errors.join(&format!("\n{}: ", source.shown))
+        )))
+    }
 }
 
 /// Most random states per model `wip verify` compares (about a minute on one core).

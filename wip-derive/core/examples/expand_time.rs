@@ -36,23 +36,14 @@ fn main() {
             }
         }
     };
-    let file = match syn::parse_file(&source) {
-        Ok(f) => f,
+    let inputs = match wip_derive_core::inspect::models_in_source(&source) {
+        Ok(inputs) => inputs,
         Err(e) => {
-            eprintln!("error: {path} does not parse: {e}");
+            let at = e.span().start();
+            eprintln!("error: {path}:{}:{}: does not parse: {e}", at.line, at.column + 1);
             std::process::exit(2);
         }
     };
-    let inputs: Vec<syn::DeriveInput> = file
-        .items
-        .into_iter()
-        .filter_map(|item| match item {
-            syn::Item::Struct(s) if s.attrs.iter().any(|a| a.path().is_ident("model")) => {
-                syn::parse2(quote::ToTokens::to_token_stream(&s)).ok()
-            }
-            _ => None,
-        })
-        .collect();
     if inputs.is_empty() {
         eprintln!("error: no struct with #[model(...)] in {path}");
         std::process::exit(2);

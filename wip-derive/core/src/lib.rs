@@ -3,7 +3,8 @@
 //! parse (`attr`) → check (`check`) → symbolic derivation (`sym`, `dynamics`) → schedule
 //! (`schedule`) → plan (`plan`: one entry per generated function, the chosen form and its cost)
 //! → emit (`emit`: renders the plan); `fallback` turns errors into `compile_error!`s, next to
-//! stub impls that keep the model's uses from adding errors of their own.
+//! stub impls that keep the model's uses from adding errors of their own. `inspect` serves
+//! tools that look at a model without compiling it.
 
 pub mod attr;
 pub mod check;
@@ -11,6 +12,7 @@ pub mod ctxt;
 pub mod dynamics;
 pub mod emit;
 pub mod fallback;
+pub mod inspect;
 pub mod model;
 pub mod plan;
 pub mod schedule;
