@@ -308,10 +308,11 @@ pub fn expand_all(source: &Source) -> (Vec<Expansion>, Vec<String>) {
 }
 
 /// `file:line:column: message` for an error spanned in a parsed source; `file: message` for one
-/// at the call site (an empty span: every token spans at least one character).
+/// at the call site (outside the run-time parser the compiler's spans are not, the call site is
+/// an empty span at 1:0).
 fn located(file: &str, error: &syn::Error) -> String {
     let (start, end) = (error.span().start(), error.span().end());
-    if start == end {
+    if start == end && (start.line, start.column) == (1, 0) {
         format!("{file}: {error}")
     } else {
         format!("{file}:{}:{}: {error}", start.line, start.column + 1)

@@ -2,8 +2,9 @@
 //! `identify`.
 //!
 //! Exit status: 0 on success, 1 when a run ends early (the robot falls, the state diverges, the
-//! integrator fails) or an output cannot be written, 2 for bad input (unknown names, malformed
-//! files, non-physical parameters, states of the wrong length, non-finite numbers).
+//! integrator fails), an output cannot be written or a model `check` derives has errors, 2 for
+//! bad input (unknown names, malformed files, non-physical parameters, states of the wrong
+//! length, non-finite numbers, a file that is neither a URDF nor a Rust source).
 
 pub mod agreement;
 pub mod catalogue;
@@ -45,7 +46,8 @@ use self::scenario::{ControllerKind, IntegratorKind, Push, Settings, MAX_SAMPLES
     name = "wip",
     version,
     after_help = "Exit status: 0 success, 1 the run ended early \
-    (fell, diverged, failed) or an output could not be written, 2 bad input."
+    (fell, diverged, failed), an output could not be written or (`check`) a model does not \
+    derive, 2 bad input."
 )]
 pub struct Cli {
     /// What to do (default: the demo).
@@ -146,8 +148,8 @@ pub struct EquationsArgs {
     #[arg(long, short, value_name = "NAME", value_parser = find, conflicts_with = "urdf")]
     pub model: Option<&'static Entry>,
     /// A URDF file instead of a model: its equations derived now by the derive's engine, as
-    /// `#[model(urdf = "FILE")]` would derive them, with the plan (per generated function the
-    /// form, instructions and operations).
+    /// `#[model(urdf = "FILE")]` would derive them, with each generated function's form and
+    /// operations per call (`wip check FILE` adds program lengths, code size and time).
     #[arg(long, value_name = "FILE")]
     pub urdf: Option<PathBuf>,
     /// The URDF's base and gravity.
