@@ -76,6 +76,9 @@ pub struct Source {
     pub kind: Kind,
     /// The models, as the derive sees them.
     pub inputs: Vec<DeriveInput>,
+    /// Where the files a description names (`urdf = ..`, `include = ..`) are looked up, as the
+    /// compiler's `CARGO_MANIFEST_DIR`.
+    pub crate_dir: PathBuf,
 }
 
 /// What kind of file a [`Source`] came from.
@@ -154,9 +157,9 @@ fn read(path: &Path) -> Result<String, CliError> {
     Ok(text)
 }
 
-/// A Rust source's models. The engine reads a model's `urdf = "..."` relative to
-/// `CARGO_MANIFEST_DIR`, as the compiler runs it: here that is the directory of the nearest
-/// `Cargo.toml` above the file (the file's own directory if there is none).
+/// A Rust source's models. The files a model names (`urdf = ".."`, `include = ".."`) are relative
+/// to its crate's directory: that of the nearest `Cargo.toml` above the file (the file's own
+/// directory if there is none).
 fn read_rust(path: &Path, shown: String, text: &str) -> Result<Source, CliError> {
     let inputs = models_in_source(text).map_err(|e| {
         CliError::failed(format!("{shown} does not parse:\n  {}", located(&shown, &e)))
@@ -170,10 +173,7 @@ fn read_rust(path: &Path, shown: String, text: &str) -> Result<Source, CliError>
     let absolute = absolute(path, &shown)?;
     let dir = absolute.parent().unwrap_or(Path::new("/"));
     let crate_dir = dir.ancestors().find(|d| d.join("Cargo.toml").is_file()).unwrap_or(dir);
-    // The engine is a library that reads the variable as a proc macro does; the command runs
-    // one thread here, so nothing reads the environment while it changes.
-    std::env::set_var("CARGO_MANIFEST_DIR", crate_dir);
-    Ok(Source { shown, kind: Kind::Rust, inputs })
+    Ok(Source { shown, kind: Kind::Rust, inputs, crate_dir: crate_dir.to_owned() })
 }
 
 fn absolute(path: &Path, shown: &str) -> Result<PathBuf, CliError> {
@@ -206,8 +206,9 @@ fn read_urdf_text(
             )))
         }
     };
-    let absolute = absolute(path, &shown)?;
-    let Some(absolute) = absolute.to_str().map(str::to_owned) else {
+    let full = absolute(path, &shown)?;
+    let crate_dir = full.parent().unwrap_or(Path::new("/")).to_owned();
+    let Some(absolute) = full.to_str().map(str::to_owned) else {
         return Err(CliError::input(format!(
             "{shown}: the engine takes the path as a string, and this one is not UTF-8"
         )));
@@ -215,7 +216,7 @@ fn read_urdf_text(
     let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned());
     let ident = type_name(robot.as_deref().or(stem.as_deref()).unwrap_or(""));
     let input = urdf_input(&absolute, &ident, options)?;
-    Ok(Source { shown, kind: Kind::Urdf { absolute }, inputs: vec![input] })
+    Ok(Source { shown, kind: Kind::Urdf { absolute }, inputs: vec![input], crate_dir })
 }
 
 /// `#[model(urdf = "<path>", ...)] struct <ident> {}`.
@@ -278,7 +279,7 @@ pub fn expand_all(source: &Source) -> (Vec<Expansion>, Vec<String>) {
     let mut errors = Vec::new();
     for input in &source.inputs {
         let start = Instant::now();
-        match expand_with_plan(input) {
+        match expand_with_plan(input, Some(&source.crate_dir)) {
             Ok((tokens, plan)) => expansions.push(Expansion {
                 name: input.ident.to_string(),
                 tokens,

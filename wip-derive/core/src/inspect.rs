@@ -3,6 +3,8 @@
 //! the models of a source file, one expanded together with its plan, and the equations read back
 //! from the generated code.
 
+use std::path::Path;
+
 use proc_macro2::{TokenStream, TokenTree};
 use syn::{DeriveInput, Item};
 
@@ -27,7 +29,8 @@ pub fn models_in_source(source: &str) -> syn::Result<Vec<DeriveInput>> {
 }
 
 /// What `expand` generates for a model that derives, with the plan it renders (each function's
-/// form, program and operation counts).
+/// form, program and operation counts); the files the description names (`urdf = ..`,
+/// `include = ..`) are looked up in `crate_dir` (`None`: `CARGO_MANIFEST_DIR`).
 ///
 /// # Errors
 ///
@@ -35,8 +38,12 @@ pub fn models_in_source(source: &str) -> syn::Result<Vec<DeriveInput>> {
 /// `compile_error!`s, with their spans.
 pub fn expand_with_plan(
     input: &DeriveInput,
+    crate_dir: Option<&Path>,
 ) -> Result<(TokenStream, crate::plan::Plan), Vec<syn::Error>> {
-    let model = crate::check::from_derive_input(input)?;
+    let model = match crate_dir {
+        Some(dir) => crate::check::from_derive_input_in(input, dir)?,
+        None => crate::check::from_derive_input(input)?,
+    };
     let derived =
         crate::dynamics::derive(&model).map_err(|e| vec![syn::Error::new(e.span, e.message)])?;
     let plan = crate::plan::plan(&derived);
@@ -92,7 +99,7 @@ mod tests {
         let models = models_in_source(PENDULUM).unwrap();
         assert_eq!(models.len(), 1);
         assert_eq!(models[0].ident, "Pendulum");
-        let (tokens, plan) = expand_with_plan(&models[0]).unwrap();
+        let (tokens, plan) = expand_with_plan(&models[0], None).unwrap();
         assert!(plan.get("mass_matrix").is_some());
         let text = str_constant(&tokens, "EQUATIONS_TEXT").unwrap();
         assert!(text.starts_with("Pendulum: q = (alpha)\nM[1][1] = m*l^2"), "{text}");
@@ -113,7 +120,7 @@ mod tests {
             #[body(name = pendulum, frame = [rot_y(beta)], mass = m, com = [0, 0, l])]
             struct Broken { m: f64, l: f64 }
         };
-        let errors = expand_with_plan(&input).unwrap_err();
+        let errors = expand_with_plan(&input, None).unwrap_err();
         assert!(errors.len() >= 2, "{errors:?}");
     }
 }
