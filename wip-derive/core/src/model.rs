@@ -65,6 +65,7 @@ pub struct Constraints {
 }
 
 /// One constraint declaration.
+#[allow(clippy::large_enum_variant)] // a few per model: boxing buys nothing
 #[derive(Clone, Debug)]
 pub enum ConstraintRow {
     /// An explicit row of A(q): one entry per coordinate, may use `sin`/`cos` (no velocities).

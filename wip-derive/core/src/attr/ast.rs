@@ -52,6 +52,7 @@ pub struct ConstraintsDecl {
 }
 
 /// One constraint declaration.
+#[allow(clippy::large_enum_variant)] // a few per model, short-lived: boxing buys nothing
 pub enum RowDecl {
     /// `#[constraint(row = [a_1, .., a_n])]`: one row of A(q).
     Explicit {
