@@ -222,6 +222,29 @@ pub fn assert_agrees<M: Model<N>, const N: usize>(model: &M, samples: usize, see
     }
 }
 
+/// One classical Runge–Kutta step of the reduced dynamics q̇ = S ν, M̄ ν̇ = B̄ u − (C̄ν + Ḡ)
+/// with constant inputs `u`: the tests' integrator, independent of the runtime's simulators.
+pub fn reduced_rk4_step<M, const N: usize, const NV: usize, const NC: usize, const NU: usize>(
+    model: &M,
+    (q, nu): (&mut SVector<f64, N>, &mut SVector<f64, NV>),
+    u: &SVector<f64, NU>,
+    dt: f64,
+) where
+    M: Constrained<N, NV, NC, NU>,
+{
+    let f = |q: &SVector<f64, N>, nu: &SVector<f64, NV>| {
+        let rhs = model.reduced_input_matrix(q) * u - model.reduced_nonlinear_effects(q, nu);
+        let nud = model.reduced_mass_matrix(q).cholesky().expect("M̄ SPD").solve(&rhs);
+        (model.null_space_basis(q) * nu, nud)
+    };
+    let (k1q, k1v) = f(q, nu);
+    let (k2q, k2v) = f(&(*q + k1q * (dt / 2.0)), &(*nu + k1v * (dt / 2.0)));
+    let (k3q, k3v) = f(&(*q + k2q * (dt / 2.0)), &(*nu + k2v * (dt / 2.0)));
+    let (k4q, k4v) = f(&(*q + k3q * dt), &(*nu + k3v * dt));
+    *q += (k1q + k2q * 2.0 + k3q * 2.0 + k4q) * (dt / 6.0);
+    *nu += (k1v + k2v * 2.0 + k3v * 2.0 + k4v) * (dt / 6.0);
+}
+
 /// A S = 0, M̄ = SᵀMS, C̄ν = Sᵀ(M Ṡ ν + C(q, Sν) S ν), Ḡ = SᵀG, the one-call C̄ν + Ḡ, B̄ = SᵀB, Ṡ by finite
 /// differences, and d/dt M̄ − 2C̄ skew-symmetric.
 pub fn check_reduced<M, const N: usize, const NV: usize, const NC: usize, const NU: usize>(

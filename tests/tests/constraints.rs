@@ -7,7 +7,7 @@ use wip_models::verify::{chapter_report, Verdict};
 use wip_models::{FullWip, MobilePlatform};
 use wip_runtime::nalgebra::SVector;
 use wip_runtime::Constrained;
-use wip_tests::check_reduced;
+use wip_tests::{check_reduced, reduced_rk4_step};
 
 /// Derives a model file through the engine (front end and all), as the macro does.
 fn derive_source(
@@ -128,24 +128,13 @@ fn constraints_hold_along_a_simulated_run() {
     let mut q = SVector::<f64, 6>::from_column_slice(&[0.0, 0.0, 0.0, 0.05, 0.0, 0.0]);
     let mut nu = SVector::<f64, 3>::new(0.2, 0.5, 0.0);
     let u = SVector::<f64, 4>::new(0.05, -0.03, 0.0, 0.0);
-    let f = |q: &SVector<f64, 6>, nu: &SVector<f64, 3>| {
-        let rhs =
-            p.reduced_input_matrix(q) * u - p.reduced_coriolis_vector(q, nu) - p.reduced_gravity(q);
-        let nud = p.reduced_mass_matrix(q).cholesky().expect("M̄ SPD").solve(&rhs);
-        (p.null_space_basis(q) * nu, nud)
-    };
     let dt = 1e-3;
     let holonomic = |q: &SVector<f64, 6>| q[2] - p.r / p.d * (q[4] - q[5]);
     let h0 = holonomic(&q);
     let mut ws = ReferenceWorkspace::<f64, 6>::new::<FullWip>();
     let mut worst_slip = 0.0f64;
     for step in 0..500 {
-        let (k1q, k1v) = f(&q, &nu);
-        let (k2q, k2v) = f(&(q + k1q * (dt / 2.0)), &(nu + k1v * (dt / 2.0)));
-        let (k3q, k3v) = f(&(q + k2q * (dt / 2.0)), &(nu + k2v * (dt / 2.0)));
-        let (k4q, k4v) = f(&(q + k3q * dt), &(nu + k3v * dt));
-        q += (k1q + k2q * 2.0 + k3q * 2.0 + k4q) * (dt / 6.0);
-        nu += (k1v + k2v * 2.0 + k3v * 2.0 + k4v) * (dt / 6.0);
+        reduced_rk4_step(&p, (&mut q, &mut nu), &u, dt);
         if step % 50 == 0 {
             // Contact point of each wheel: the material point at (0, 0, −r) in world orientation
             // below the centre; its velocity by central differences of the reference kinematics.

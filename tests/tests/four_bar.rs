@@ -3,7 +3,7 @@
 
 use wip_runtime::nalgebra::{Matrix2, SVector, Vector2};
 use wip_runtime::{Constrained, Model};
-use wip_tests::check_reduced;
+use wip_tests::{check_reduced, reduced_rk4_step};
 
 /// Ground pivots at the origin and at (d, 0, 0); links of lengths a (crank), b (coupler), c
 /// (rocker), uniform rods; joint angles about y.
@@ -90,11 +90,6 @@ fn an_unforced_run_keeps_the_loop_closed() {
     let mut q = close(&p, 0.5, (-1.0, 1.0));
     assert!(gap(&p, &q).amax() < 1e-14, "the start closes the loop");
     let mut nu = SVector::<f64, 1>::new(2.0);
-    let f = |q: &SVector<f64, 3>, nu: &SVector<f64, 1>| {
-        let rhs = -p.reduced_nonlinear_effects(q, nu);
-        let nud = p.reduced_mass_matrix(q).cholesky().expect("M̄ SPD").solve(&rhs);
-        (p.null_space_basis(q) * nu, nud)
-    };
     let energy = |q: &SVector<f64, 3>, nu: &SVector<f64, 1>| {
         let qd = p.null_space_basis(q) * nu;
         p.kinetic_energy(q, &qd) + p.potential_energy(q)
@@ -102,12 +97,7 @@ fn an_unforced_run_keeps_the_loop_closed() {
     let e0 = energy(&q, &nu);
     let (dt, mut worst_gap) = (2e-4, 0.0f64);
     for _ in 0..2500 {
-        let (k1q, k1v) = f(&q, &nu);
-        let (k2q, k2v) = f(&(q + k1q * (dt / 2.0)), &(nu + k1v * (dt / 2.0)));
-        let (k3q, k3v) = f(&(q + k2q * (dt / 2.0)), &(nu + k2v * (dt / 2.0)));
-        let (k4q, k4v) = f(&(q + k3q * dt), &(nu + k3v * dt));
-        q += (k1q + k2q * 2.0 + k3q * 2.0 + k4q) * (dt / 6.0);
-        nu += (k1v + k2v * 2.0 + k3v * 2.0 + k4v) * (dt / 6.0);
+        reduced_rk4_step(&p, (&mut q, &mut nu), &SVector::<f64, 0>::zeros(), dt);
         worst_gap = worst_gap.max(gap(&p, &q).amax());
     }
     let drift = (energy(&q, &nu) - e0).abs() / e0.abs();

@@ -5,7 +5,7 @@
 use wip_runtime::nalgebra::SVector;
 use wip_runtime::reference::{self, ReferenceWorkspace};
 use wip_runtime::{Constrained, Model};
-use wip_tests::check_reduced;
+use wip_tests::{check_reduced, reduced_rk4_step};
 
 /// Body at (x, z) pitching by φ; the leg slides along the body's −z by s; the wheel spins by θ
 /// about the leg's y axis and rolls on the ground. ν = (φ̇, ṡ, θ̇).
@@ -86,11 +86,6 @@ fn an_unforced_run_keeps_contact_and_energy() {
     let (s0, phi0) = (0.25f64, 0.2f64);
     let mut q = SVector::<f64, 5>::new(0.0, s0 * phi0.cos() + p.r, phi0, s0, 0.0);
     let mut nu = SVector::<f64, 3>::new(0.3, 0.2, 1.0);
-    let f = |q: &SVector<f64, 5>, nu: &SVector<f64, 3>| {
-        let rhs = -p.reduced_nonlinear_effects(q, nu);
-        let nud = p.reduced_mass_matrix(q).cholesky().expect("M̄ SPD").solve(&rhs);
-        (p.null_space_basis(q) * nu, nud)
-    };
     let energy = |q: &SVector<f64, 5>, nu: &SVector<f64, 3>| {
         let qd = p.null_space_basis(q) * nu;
         p.kinetic_energy(q, &qd) + p.potential_energy(q)
@@ -100,12 +95,7 @@ fn an_unforced_run_keeps_contact_and_energy() {
     let dt = 5e-4;
     let mut worst_height = 0.0f64;
     for _ in 0..1000 {
-        let (k1q, k1v) = f(&q, &nu);
-        let (k2q, k2v) = f(&(q + k1q * (dt / 2.0)), &(nu + k1v * (dt / 2.0)));
-        let (k3q, k3v) = f(&(q + k2q * (dt / 2.0)), &(nu + k2v * (dt / 2.0)));
-        let (k4q, k4v) = f(&(q + k3q * dt), &(nu + k3v * dt));
-        q += (k1q + k2q * 2.0 + k3q * 2.0 + k4q) * (dt / 6.0);
-        nu += (k1v + k2v * 2.0 + k3v * 2.0 + k4v) * (dt / 6.0);
+        reduced_rk4_step(&p, (&mut q, &mut nu), &SVector::<f64, 1>::zeros(), dt);
         reference::forward_kinematics(&p, &mut ws, &q);
         let centre = ws.link_transform(2).fixed_view::<3, 1>(0, 3).into_owned();
         worst_height = worst_height.max((centre[2] - p.r).abs());
