@@ -12,6 +12,7 @@ use wip_runtime::Model;
 #[model(coordinates(x, theta), gravity = [0, 0, -g])]
 #[body(name = cart, frame = [trans_x(x)], mass = m_c)]
 #[body(name = pole, parent = cart, frame = [rot_y(theta)], mass = m_p, com = [0, 0, l], inertia = diag(i_p, i_p, 0))]
+#[input(name = force, force = [1, 0, 0], body = cart)]
 pub struct CartPole {
     /// Cart mass (kg).
     pub m_c: f64,

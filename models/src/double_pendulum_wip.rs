@@ -12,6 +12,8 @@ use wip_runtime::Model;
 #[body(name = wheels, frame = [trans_x(x), rot_y(x / r)], mass = 2 * m_w, inertia = diag(0, 2 * i_w, 0))]
 #[body(name = lower, parent = base, frame = [rot_y(alpha1)], mass = m1, com = [0, 0, c1], inertia = diag(i1, i1, 0))]
 #[body(name = upper, parent = lower, frame = [trans_z(l1), rot_y(alpha2)], mass = m2, com = [0, 0, c2], inertia = diag(i2, i2, 0))]
+#[input(name = tau, torque = [0, 1, 0], body = wheels, reaction = lower)]
+#[input(name = tau_2, torque = [0, 1, 0], body = upper, reaction = lower)]
 pub struct DoublePendulumWip {
     /// Base (chassis) mass (kg).
     pub m_b: f64,

@@ -43,7 +43,7 @@ use wip_runtime::nalgebra::{
 use wip_runtime::simulate::{
     stack_state, Dopri5, Plant, Simulation, Termination, UnconstrainedPlant,
 };
-use wip_runtime::{Error, Regressor};
+use wip_runtime::{Actuated, Error, Regressor};
 
 use crate::PlanarWip;
 
@@ -214,11 +214,12 @@ impl Experiment {
     }
 }
 
-/// The planar WIP's input matrix for the total wheel torque u (N·m): the motors act between
-/// the wheels and the body, so u does virtual work on the relative angle `x/r − α` and
-/// `τ = B u` with `B = [1/r, −1]ᵀ` (the `wip list` entry for `planar-wip`).
+/// The planar WIP's input matrix for the total wheel torque u (N·m), the one it derives from
+/// its `#[input]`: the motors act between the wheels and the body, so u does virtual work on the
+/// relative angle `x/r − α` and `τ = B u` with `B = [1/r, −1]ᵀ`, the same at every q (the
+/// `wip list` entry for `planar-wip`).
 pub fn input_matrix(model: &PlanarWip) -> Matrix2x1<f64> {
-    Matrix2x1::new(1.0 / model.r, -1.0)
+    model.input_matrix(&Vector2::zeros())
 }
 
 /// The multisine `e(t) = a Σ_k sin(2π f_k t + φ_k)` (N·m) over [`EXCITATION_FREQUENCIES`],
@@ -618,6 +619,7 @@ impl std::error::Error for IdentifyError {}
 #[cfg(test)]
 mod tests {
     use super::*;
+    use wip_runtime::simulate::InputMap;
 
     /// The experiment's B is the registry's, so `wip identify` drives the robot that
     /// `wip simulate -m planar-wip` does.
@@ -625,7 +627,9 @@ mod tests {
     fn input_matrix_is_the_registry_one() {
         let model = PlanarWip { r: 0.1, ..PlanarWip::default() };
         let scenario = crate::cli::registry::planar_wip(model.clone());
-        assert_eq!(input_matrix(&model), scenario.plant.input);
+        for q in [Vector2::zeros(), Vector2::new(0.7, -1.3), Vector2::new(-2.0, 2.9)] {
+            assert_eq!(input_matrix(&model), scenario.plant.input.input_matrix(&q));
+        }
     }
 
     /// The multisine's RMS over many periods of its slowest component is the one asked for.

@@ -11,6 +11,7 @@ use wip_runtime::Model;
 #[body(name = platform, frame = [rot_y(-beta), trans_x(x)], mass = m_p)]
 #[body(name = wheels, frame = [rot_y(-beta), trans_x(x), rot_y(x / r)], mass = 2 * m_w, inertia = diag(0, 2 * i_w, 0))]
 #[body(name = pendulum, parent = platform, frame = [rot_y(beta + alpha)], mass = m, com = [0, 0, l], inertia = diag(i_m, i_m, 0))]
+#[input(name = tau, torque = [0, 1, 0], body = wheels, reaction = pendulum)]
 pub struct InclineWip {
     /// Slope angle (rad), positive uphill in +x.
     pub beta: f64,

@@ -10,6 +10,7 @@ use wip_runtime::Model;
 #[derive(Model, Clone, Debug, PartialEq)]
 #[model(coordinates(theta), gravity = [0, 0, -g])]
 #[body(name = bob, frame = [rot_y(theta)], mass = m, com = [0, 0, -l], inertia = diag(i_c, i_c, 0))]
+#[input(name = tau, torque = [0, 1, 0], body = bob)]
 pub struct Pendulum {
     /// Mass (kg).
     pub m: f64,

@@ -23,6 +23,7 @@ use wip_runtime::Model;
 #[body(name = platform, frame = [trans_x(x)], mass = m_p)]
 #[body(name = wheels, frame = [trans_x(x), rot_y(x / r)], mass = 2 * m_w, inertia = diag(0, 2 * i_w, 0))]
 #[body(name = pendulum, parent = platform, frame = [rot_y(alpha)], mass = m, com = [0, 0, l], inertia = diag(i_xx, i_m, i_zz))]
+#[input(name = tau, torque = [0, 1, 0], body = wheels, reaction = pendulum)]
 pub struct PlanarWip {
     /// Platform mass M (kg).
     pub m_p: f64,

@@ -51,6 +51,12 @@ use wip_runtime::Model;
 #[body(name = link4, parent = link3, frame = [dh(0, pi / 2, d4, q4)], mass = m4, com = [0, ry4, 0], inertia = diag(ixx4, iyy4, izz4))]
 #[body(name = link5, parent = link4, frame = [dh(0, -pi / 2, 0, q5)], mass = m5, inertia = diag(ixx5, iyy5, izz5))]
 #[body(name = link6, parent = link5, frame = [dh(0, 0, 0, q6)], mass = m6, com = [0, 0, rz6], inertia = diag(ixx6, iyy6, izz6))]
+#[input(name = tau_q1, torque = [0, 1, 0], body = link1)]
+#[input(name = tau_q2, torque = [0, 0, 1], body = link2, reaction = link1)]
+#[input(name = tau_q3, torque = [0, -1, 0], body = link3, reaction = link2)]
+#[input(name = tau_q4, torque = [0, 1, 0], body = link4, reaction = link3)]
+#[input(name = tau_q5, torque = [0, -1, 0], body = link5, reaction = link4)]
+#[input(name = tau_q6, torque = [0, 0, 1], body = link6, reaction = link5)]
 pub struct Puma560 {
     /// DH link length a₂ (m).
     pub a2: f64,

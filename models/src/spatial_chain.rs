@@ -14,6 +14,12 @@ use wip_runtime::Model;
 #[body(name = l3, parent = l2, frame = [trans_x(a3), trans_z(d3), rot_x(q3)], mass = m3, com = [cx3, cy3, cz3], inertia = [[ixx3, ixy3, ixz3], [ixy3, iyy3, iyz3], [ixz3, iyz3, izz3]])]
 #[body(name = l4, parent = l3, frame = [trans_x(a4), trans_z(d4), rot_y(q4)], mass = m4, com = [cx4, cy4, cz4], inertia = [[ixx4, ixy4, ixz4], [ixy4, iyy4, iyz4], [ixz4, iyz4, izz4]])]
 #[body(name = l5, parent = l4, frame = [trans_x(a5), trans_z(d5), rot_z(q5)], mass = m5, com = [cx5, cy5, cz5], inertia = [[ixx5, ixy5, ixz5], [ixy5, iyy5, iyz5], [ixz5, iyz5, izz5]])]
+#[input(name = tau_q0, torque = [0, 0, 1], body = l0)]
+#[input(name = tau_q1, torque = [0, 1, 0], body = l1, reaction = l0)]
+#[input(name = tau_q2, torque = [0, 1, 0], body = l2, reaction = l1)]
+#[input(name = tau_q3, torque = [1, 0, 0], body = l3, reaction = l2)]
+#[input(name = tau_q4, torque = [0, 1, 0], body = l4, reaction = l3)]
+#[input(name = tau_q5, torque = [0, 0, 1], body = l5, reaction = l4)]
 pub struct SpatialChain6 {
     /// Offset along x before joint 0 (m).
     pub a0: f64,

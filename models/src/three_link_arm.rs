@@ -16,6 +16,9 @@ use wip_runtime::Model;
 #[body(name = link1, frame = [mdh(0, 0, 0, q1)], mass = m1, com = [lc1, 0, 0], inertia = diag(0, 0, i1))]
 #[body(name = link2, parent = link1, frame = [mdh(l1, 0, 0, q2)], mass = m2, com = [lc2, 0, 0], inertia = diag(0, 0, i2))]
 #[body(name = link3, parent = link2, frame = [mdh(l2, 0, 0, q3)], mass = m3, com = [lc3, 0, 0], inertia = diag(0, 0, i3))]
+#[input(name = tau_q1, torque = [0, 0, 1], body = link1)]
+#[input(name = tau_q2, torque = [0, 0, 1], body = link2, reaction = link1)]
+#[input(name = tau_q3, torque = [0, 0, 1], body = link3, reaction = link2)]
 pub struct ThreeLinkArm {
     /// Mass of link 1 (kg).
     pub m1: f64,

@@ -15,6 +15,8 @@ use wip_runtime::Model;
 #[model(coordinates(q1, q2), gravity = [0, -g, 0])]
 #[body(name = upper, frame = [rot_z(q1)], mass = m1, com = [lc1, 0, 0], inertia = diag(0, 0, i1))]
 #[body(name = fore, parent = upper, frame = [trans_x(l1), rot_z(q2)], mass = m2, com = [lc2, 0, 0], inertia = diag(0, 0, i2))]
+#[input(name = tau_q1, torque = [0, 0, 1], body = upper)]
+#[input(name = tau_q2, torque = [0, 0, 1], body = fore, reaction = upper)]
 pub struct TwoLinkArm {
     /// Mass of link 1 (kg).
     pub m1: f64,

@@ -1,15 +1,19 @@
 //! The models the command knows, one table entry each, and how each is set up for simulation.
 //!
-//! Adding a model is one line in [`MODELS`]: `fully_actuated!` for an arm (one torque per
-//! coordinate, B = I, regulated to q = 0 against gravity), `constrained!` for a model with
-//! `#[rolling]` or `#[constraint]` rows (its own `#[input]`s), or `unconstrained!` with a set-up
-//! function of its own (an input matrix, a set point, gains) like `planar_wip`.
+//! Adding a model is one line in [`MODELS`]: `fully_actuated!` for an arm (one `#[input]` torque
+//! per joint, so B = I, regulated to q = 0 against gravity), `constrained!` for a model with
+//! `#[rolling]` or `#[constraint]` rows, or `unconstrained!` with a set-up function of its own (a
+//! set point, gains) like `planar_wip`. Every model's B(q) is the one it derives from its
+//! `#[input(...)]`s ([`Scenario::actuated`]); only the telescoping WIP still types its B here, as
+//! its slider force is an actuator between two bodies, which `#[input(force = ..)]` cannot say yet.
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use wip_runtime::nalgebra::{Matrix1, Matrix1x2, Matrix2x1, SMatrix, SVector, Vector2};
-use wip_runtime::simulate::{Forces, IntegratorStats, Plant, Termination, UnconstrainedPlant};
-use wip_runtime::{Constrained, ConstrainedPlant, Model, Parameters};
+use wip_runtime::nalgebra::{Matrix1, Matrix1x2, SMatrix, SVector, Vector2};
+use wip_runtime::simulate::{
+    DerivedInput, Forces, IntegratorStats, Plant, Termination, UnconstrainedPlant,
+};
+use wip_runtime::{Actuated, Constrained, ConstrainedPlant, Model, Parameters};
 
 use super::agreement::{agreement, constrained_agreement, Agreement};
 use super::error::CliError;
@@ -22,6 +26,9 @@ use crate::{
     TwoLinkArm,
 };
 use wip_runtime::control::lqr;
+
+/// The plant of an unconstrained model driven through its declared inputs.
+type Driven<M, const N: usize, const NU: usize> = UnconstrainedPlant<M, DerivedInput<M>, N, NU>;
 
 /// What `wip simulate` asks of a model.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -281,10 +288,8 @@ where
 }
 
 /// The pendulum: torque at the pivot; the controllers hold it inverted.
-fn pendulum(
-    model: Pendulum,
-) -> Scenario<UnconstrainedPlant<Pendulum, Matrix1<f64>, 1, 1>, 1, 1, 1, 2> {
-    let mut s = Scenario::unconstrained(model, Matrix1::new(1.0), ["tau"]);
+fn pendulum(model: Pendulum) -> Scenario<Driven<Pendulum, 1, 1>, 1, 1, 1, 2> {
+    let mut s = Scenario::actuated(model);
     s.q0 = SVector::from([1.0]);
     s.set_point = SVector::from([PI]);
     s.lqr = full_lqr([10.0, 1.0], 1.0);
@@ -296,14 +301,11 @@ fn pendulum(
     s
 }
 
-/// The planar WIP driven by the total wheel torque τ (N·m): the motors sit between the wheels
-/// and the body, so τ does virtual work on the relative angle x/r − α and B = [1/r, −1]ᵀ. The LQR
-/// is the one of `wip-runtime`'s control tests.
-pub(crate) fn planar_wip(
-    model: PlanarWip,
-) -> Scenario<UnconstrainedPlant<PlanarWip, Matrix2x1<f64>, 2, 1>, 2, 2, 1, 4> {
-    let b = Matrix2x1::new(1.0 / model.r, -1.0);
-    let mut s = Scenario::unconstrained(model, b, ["tau"]);
+/// The planar WIP driven by the total wheel torque τ (N·m, its `#[input]`): the motors sit
+/// between the wheels and the body, so τ does virtual work on the relative angle x/r − α and the
+/// generated B = [1/r, −1]ᵀ. The LQR is the one of `wip-runtime`'s control tests.
+pub(crate) fn planar_wip(model: PlanarWip) -> Scenario<Driven<PlanarWip, 2, 1>, 2, 2, 1, 4> {
+    let mut s = Scenario::actuated(model);
     s.q0 = Vector2::new(0.0, 10f64.to_radians());
     s.lqr = full_lqr([1.0, 100.0, 1.0, 1.0], 1.0);
     s.lqr_description = "on (x, α, ẋ, α̇), Q = diag(1, 100, 1, 1), R = 1".into();
@@ -317,10 +319,8 @@ pub(crate) fn planar_wip(
 }
 
 /// The cart-pole pushed along its rail (N).
-fn cart_pole(
-    model: CartPole,
-) -> Scenario<UnconstrainedPlant<CartPole, Matrix2x1<f64>, 2, 1>, 2, 2, 1, 4> {
-    let mut s = Scenario::unconstrained(model, Matrix2x1::new(1.0, 0.0), ["force"]);
+fn cart_pole(model: CartPole) -> Scenario<Driven<CartPole, 2, 1>, 2, 2, 1, 4> {
+    let mut s = Scenario::actuated(model);
     s.q0 = Vector2::new(0.0, 10f64.to_radians());
     s.lqr = full_lqr([1.0, 100.0, 1.0, 1.0], 1.0);
     s.lqr_description = "on (x, θ, ẋ, θ̇), Q = diag(1, 100, 1, 1), R = 1".into();
@@ -333,7 +333,8 @@ fn cart_pole(
     s
 }
 
-/// An arm with one torque per coordinate (N·m), starting 0.3 rad from q = 0 in every joint.
+/// An arm with one `#[input]` torque per joint (N·m, B = I), starting 0.3 rad from q = 0 in
+/// every joint.
 ///
 /// Both controllers scale with the inertia each joint sees at the set point, `m_i = M_ii(q*)`, so
 /// that every joint gets the same bandwidth ω = 5 rad/s whether it moves the whole arm or a
@@ -344,15 +345,13 @@ fn cart_pole(
 /// and the heavy base joints too weak to hold the arm against gravity.
 fn fully_actuated<M, const N: usize, const NX: usize>(
     model: M,
-) -> Scenario<UnconstrainedPlant<M, SMatrix<f64, N, N>, N, N>, N, N, N, NX>
+) -> Scenario<Driven<M, N, N>, N, N, N, NX>
 where
-    M: Model<N> + Clone + 'static,
+    M: Actuated<N, N> + Clone + 'static,
 {
     const OMEGA: f64 = 5.0;
     let inertia = model.mass_matrix(&SVector::<f64, N>::zeros()).diagonal();
-    let names: [String; N] = std::array::from_fn(|i| format!("tau_{}", M::COORDINATES[i]));
-    let mut s =
-        Scenario::unconstrained(model, SMatrix::identity(), names.each_ref().map(|n| n.as_str()));
+    let mut s = Scenario::actuated(model);
     s.q0 = SVector::repeat(0.3);
     s.lqr = Box::new(move |lin| {
         let q = SMatrix::<f64, NX, NX>::from_diagonal(&SVector::from_fn(|i, _| {
@@ -425,11 +424,9 @@ pub(crate) fn full_wip(
 /// The planar WIP on a slope: the same input as [`planar_wip`]'s (the wheel's pitch is
 /// `x/r − β` and the body's `α`, so τ works on `x/r − α` again). At rest on the slope the body
 /// leans uphill and the wheels push; the controllers find that equilibrium (`equilibrium`).
-fn incline_wip(
-    model: InclineWip,
-) -> Scenario<UnconstrainedPlant<InclineWip, Matrix2x1<f64>, 2, 1>, 2, 2, 1, 4> {
-    let (b, beta) = (Matrix2x1::new(1.0 / model.r, -1.0), model.beta);
-    let mut s = Scenario::unconstrained(model, b, ["tau"]);
+fn incline_wip(model: InclineWip) -> Scenario<Driven<InclineWip, 2, 1>, 2, 2, 1, 4> {
+    let beta = model.beta;
+    let mut s = Scenario::actuated(model);
     s.q0 = Vector2::new(0.0, 10f64.to_radians());
     s.lqr = full_lqr([1.0, 100.0, 1.0, 1.0], 1.0);
     s.lqr_description =
@@ -447,14 +444,8 @@ fn incline_wip(
 /// Wheel torque (reaction on the lower link) and hip torque between the links, N·m.
 fn double_pendulum_wip(
     model: DoublePendulumWip,
-) -> Scenario<UnconstrainedPlant<DoublePendulumWip, SMatrix<f64, 3, 2>, 3, 2>, 3, 3, 2, 6> {
-    #[rustfmt::skip]
-    let b = SMatrix::<f64, 3, 2>::new(
-        1.0 / model.r, 0.0,
-        -1.0, 0.0,
-        0.0, 1.0,
-    );
-    let mut s = Scenario::unconstrained(model, b, ["tau", "tau_2"]);
+) -> Scenario<Driven<DoublePendulumWip, 3, 2>, 3, 3, 2, 6> {
+    let mut s = Scenario::actuated(model);
     s.q0 = SVector::from([0.0, 5f64.to_radians(), 0.0]);
     s.lqr = full_lqr([1.0, 100.0, 100.0, 1.0, 1.0, 1.0], 1.0);
     s.lqr_description = "on the full state, Q = diag(1, 100, 100, 1, 1, 1), R = I".into();
@@ -466,6 +457,10 @@ fn double_pendulum_wip(
 }
 
 /// Wheel torque (N·m) and the slider's actuator force (N); the slider is held at s = 0.3 m.
+///
+/// B is typed here: the slider's actuator pushes the slider out along the body's axis and the
+/// body back (B's last column `[0, 0, 1]ᵀ`), a force with a reaction, which `#[input(force = ..)]`
+/// does not take yet (a force on the slider alone would also push the robot forward by `sin α`).
 fn telescoping_wip(
     model: TelescopingWip,
 ) -> Scenario<UnconstrainedPlant<TelescopingWip, SMatrix<f64, 3, 2>, 3, 2>, 3, 3, 2, 6> {

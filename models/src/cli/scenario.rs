@@ -8,10 +8,12 @@ use wip_runtime::control::{lqr, lqr_subset, Controller, Lqr, Pd, Saturated, Setp
 use wip_runtime::linearize::{linearize, Linearization};
 use wip_runtime::nalgebra::{DMatrix, SMatrix, SVector};
 use wip_runtime::simulate::{
-    stack_state, Dopri5, Forces, ImplicitMidpoint, Plant, Pulse, Rk4, Run, Simulation, Termination,
-    UnconstrainedPlant,
+    stack_state, DerivedInput, Dopri5, Forces, ImplicitMidpoint, Plant, Pulse, Rk4, Run,
+    Simulation, Termination, UnconstrainedPlant,
 };
-use wip_runtime::{Constrained, ConstrainedPlant, ElementaryKind, Error, FrameArgument, Model};
+use wip_runtime::{
+    Actuated, Constrained, ConstrainedPlant, ElementaryKind, Error, FrameArgument, Model,
+};
 
 use super::error::CliError;
 use super::output::Trajectory;
@@ -306,6 +308,20 @@ where
             residual: None,
             midpoint: Some(|simulation, step| simulation.run(&mut ImplicitMidpoint::new(step))),
         }
+    }
+}
+
+impl<M, const N: usize, const NU: usize, const NX: usize>
+    Scenario<UnconstrainedPlant<M, DerivedInput<M>, N, NU>, N, N, NU, NX>
+where
+    M: Actuated<N, NU> + Clone + 'static,
+{
+    /// An unconstrained model driven through the inputs it declares (`#[input(...)]`): B(q) is
+    /// the generated [`Actuated::input_matrix`], the inputs' names [`Actuated::INPUTS`].
+    /// Defaults as [`Scenario::unconstrained`].
+    pub(crate) fn actuated(model: M) -> Self {
+        let input = DerivedInput(model.clone());
+        Self::unconstrained(model, input, M::INPUTS)
     }
 }
 

@@ -9,9 +9,7 @@
 
 use wip_runtime::control::{lqr, Lqr, Saturated, Setpoint};
 use wip_runtime::linearize::linearize;
-use wip_runtime::nalgebra::{
-    Matrix1, Matrix2x1, Matrix4, SMatrix, SVector, Vector1, Vector2, Vector4,
-};
+use wip_runtime::nalgebra::{Matrix1, Matrix4, SMatrix, SVector, Vector1, Vector2, Vector4};
 use wip_runtime::simulate::{Dopri5, Plant, Run, Simulation, Termination, UnconstrainedPlant};
 use wip_runtime::{Actuated, Constrained, Model};
 
@@ -134,10 +132,8 @@ pub struct AssumptionCost {
 /// A [`wip_runtime::Error`] if the design or a run fails to start.
 pub fn assumption_cost() -> Result<AssumptionCost, wip_runtime::Error> {
     let model = PlanarWip::default();
-    let physical = UnconstrainedPlant::new(model.clone(), Matrix2x1::new(1.0 / model.r, -1.0));
-    let chapter_model = PlanarWipChapter::default();
-    let b: Matrix2x1<f64> = chapter_model.input_matrix(&Vector2::zeros());
-    let chapter = UnconstrainedPlant::new(chapter_model, b);
+    let physical = UnconstrainedPlant::actuated(model);
+    let chapter = UnconstrainedPlant::actuated(PlanarWipChapter::default());
     let lin = linearize::<_, 2, 2, 1, 4>(
         &physical,
         &Vector2::zeros(),

@@ -12,7 +12,7 @@
 //! dependence is followed out to |q_k| = 1000 for a counterexample.
 
 use wip_runtime::nalgebra::{DMatrix, SMatrix, SVector};
-use wip_runtime::{Constrained, Model, Regressor};
+use wip_runtime::{Actuated, Constrained, Model, Regressor};
 
 use super::numeric::{directional, directional_matrix, Rng, EXACT, FD};
 use super::report::{ModelVerdict, Row, Verdict};
@@ -486,8 +486,8 @@ where
     }
 }
 
-/// The planar WIP with its one input (the total wheel torque, B = [1/r, −1]ᵀ, the registry's,
-/// with the motors' reaction): is it exactly feedback linearizable, as Property 3.19 says? A
+/// The planar WIP with its one input (the total wheel torque with the motors' reaction, its
+/// `#[input]`: the generated B(q) = [1/r, −1]ᵀ, the registry's): is it exactly feedback linearizable, as Property 3.19 says? A
 /// single-input system ż = f(z) + g(z) u in ℝ⁴ is (static, full-state) feedback linearizable
 /// near z₀ iff [g, ad_f g, ad_f² g, ad_f³ g] has rank 4 and span{g, ad_f g, ad_f² g} is involutive
 /// (Jakubczyk–Respondek; Khalil, Nonlinear Systems, Thm. 13.2). Both are evaluated at states
@@ -495,7 +495,6 @@ where
 /// (|det[g, ad_f g, ad_f² g, [g, ad_f g]]| with unit columns).
 fn planar_wip_linearizable() -> (Verdict, f64) {
     let p = PlanarWip::default();
-    let b = SVector::<f64, 2>::new(1.0 / p.r, -1.0);
     type Z = SVector<f64, 4>;
     let f = |z: &Z| -> Z {
         let q = SVector::<f64, 2>::new(z[0], z[1]);
@@ -506,6 +505,7 @@ fn planar_wip_linearizable() -> (Verdict, f64) {
     };
     let g = |z: &Z| -> Z {
         let q = SVector::<f64, 2>::new(z[0], z[1]);
+        let b: SVector<f64, 2> = p.input_matrix(&q).column(0).into();
         let a = p.mass_matrix(&q).cholesky().expect("M > 0").solve(&b);
         Z::new(0.0, 0.0, a[0], a[1])
     };

@@ -5,6 +5,7 @@ use core::marker::PhantomData;
 
 use nalgebra::{SMatrix, SVector};
 
+use crate::constrained::Actuated;
 use crate::error::Error;
 use crate::model::{Model, Prepared, Scalar};
 
@@ -160,6 +161,19 @@ where
     }
 }
 
+/// The input matrix a derived model states with its `#[input(...)]` attributes: `B(q)` is
+/// [`Actuated::input_matrix`] of the model kept here, exact under dual numbers (so the
+/// linearization sees `∂B/∂q`). Build the plant with [`UnconstrainedPlant::actuated`]; a change
+/// of the plant's `model` field after that does not reach this copy.
+#[derive(Clone, Debug)]
+pub struct DerivedInput<M>(pub M);
+
+impl<M: Actuated<N, NU>, const N: usize, const NU: usize> InputMap<N, NU> for DerivedInput<M> {
+    fn input_matrix<T: Scalar>(&self, q: &SVector<T, N>) -> SMatrix<T, N, NU> {
+        self.0.input_matrix(q)
+    }
+}
+
 /// The plant of an unconstrained model `M(q) q̈ + C(q, q̇) q̇ + G(q) = B(q) u + d` (chapter
 /// eq. 3.59) with state `(q, q̇)`, `NQ = NV = N`.
 ///
@@ -202,6 +216,17 @@ impl<M: Model<N>, B: InputMap<N, NU>, const N: usize, const NU: usize>
     /// [`InputFn`]).
     pub fn new(model: M, input: B) -> Self {
         Self { model, input, _dims: PhantomData }
+    }
+}
+
+impl<M: Actuated<N, NU> + Clone, const N: usize, const NU: usize>
+    UnconstrainedPlant<M, DerivedInput<M>, N, NU>
+{
+    /// The plant of `model` driven through the inputs it declares (`#[input(...)]`), `B(q)` =
+    /// [`Actuated::input_matrix`]: no input matrix typed by hand.
+    pub fn actuated(model: M) -> Self {
+        let input = DerivedInput(model.clone());
+        Self::new(model, input)
     }
 }
 
