@@ -8,6 +8,9 @@ use wip_runtime::Model;
 ///
 /// Closed form: `M = [[m_c + m_p, m_p l cos θ], [m_p l cos θ, m_p l² + i_p]]`,
 /// `C q̇ = [−m_p l sin θ θ̇², 0]`, `G = [0, −m_p g l sin θ]`.
+///
+/// Input (`#[input]`): `force`, a horizontal force (N) on the cart along +x from the ground
+/// (the rail), so `B = [1, 0]ᵀ`.
 #[derive(Model, Clone, Debug, PartialEq)]
 #[model(coordinates(x, theta), gravity = [0, 0, -g])]
 #[body(name = cart, frame = [trans_x(x)], mass = m_c)]

@@ -6,6 +6,10 @@ use wip_runtime::Model;
 /// forward position, `alpha1` the lower link's tilt from upright and `alpha2` the upper link's
 /// tilt relative to the lower one (rad, positive leaning forward). Wheels roll without slipping
 /// (wheel angle x / r); conventions as [`crate::PlanarWip`].
+///
+/// Inputs (`#[input]`, N·m, about +y): `tau`, the total wheel torque, on the wheels with its
+/// reaction on the lower link (column `[1/r, −1, 0]ᵀ` of B), and `tau_2`, the hip torque on the
+/// upper link with its reaction on the lower one (column `[0, 0, 1]ᵀ`).
 #[derive(Model, Clone, Debug, PartialEq)]
 #[model(coordinates(x, alpha1, alpha2), gravity = [0, 0, -g])]
 #[body(name = base, frame = [trans_x(x)], mass = m_b)]

@@ -6,6 +6,9 @@ use wip_runtime::Model;
 /// travel: `x` (m) is the distance travelled along the slope, `alpha` the pendulum's tilt from the
 /// **vertical** (not from the slope's normal), positive leaning forward (uphill). The ground frame
 /// is the world frame rotated by −β about y, so gravity keeps pointing down, `[0, 0, −g]`.
+///
+/// Input (`#[input]`): `tau`, the total wheel torque (N·m) about the axle, on the wheels with its
+/// reaction on the pendulum, as [`crate::PlanarWip`]'s: `B = [1/r, −1]ᵀ`.
 #[derive(Model, Clone, Debug, PartialEq)]
 #[model(coordinates(x, alpha), gravity = [0, 0, -g])]
 #[body(name = platform, frame = [rot_y(-beta), trans_x(x)], mass = m_p)]

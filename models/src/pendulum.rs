@@ -7,6 +7,9 @@ use wip_runtime::Model;
 /// is at distance `l` below the pivot in the link frame, with inertia `i_c` about it (y axis).
 ///
 /// Closed form: `M = m l² + i_c`, `C = 0`, `G = m g l sin θ`.
+///
+/// Input (`#[input]`): `tau`, a torque (N·m) on the bob about the pivot's +y axis from the
+/// ground, so `B = [1]`.
 #[derive(Model, Clone, Debug, PartialEq)]
 #[model(coordinates(theta), gravity = [0, 0, -g])]
 #[body(name = bob, frame = [rot_y(theta)], mass = m, com = [0, 0, -l], inertia = diag(i_c, i_c, 0))]

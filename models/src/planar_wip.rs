@@ -18,6 +18,10 @@ use wip_runtime::Model;
 ///
 /// The derived mass matrix is the chapter's, `[[M + 2M_w + m + 2I_w/r², m l cos α],
 /// [m l cos α, m l² + I_M]]`; see the verification tests for the term-by-term comparison.
+///
+/// Input (`#[input]`): `tau`, the total wheel torque τ = τ_r + τ_l (N·m) about +y, on the wheels
+/// with its reaction on the pendulum body (the motors sit in the body), so it does work on the
+/// relative angle `x/r − α` and `B = [1/r, −1]ᵀ`. [`crate::PlanarWipChapter`] drops the reaction.
 #[derive(Model, Clone, Debug, PartialEq)]
 #[model(coordinates(x, alpha), gravity = [0, 0, -g])]
 #[body(name = platform, frame = [trans_x(x)], mass = m_p)]

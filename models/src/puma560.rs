@@ -17,6 +17,11 @@ use wip_runtime::Model;
 /// | 5 | 0 | −π/2 | 0 | q5 |
 /// | 6 | 0 | 0 | 0 | q6 |
 ///
+/// Inputs (`#[input]`, N·m): `tau_q<i>`, the motor torque of joint i about its axis `z_{i−1}`,
+/// on link i with its reaction on link i − 1 (none for joint 1, driven from the base). In frame
+/// i that axis is `(0, sin α_i, cos α_i)`: `[0, 1, 0]` for α = π/2, `[0, 0, 1]` for α = 0,
+/// `[0, −1, 0]` for α = −π/2. So `B = I`.
+///
 /// Link i's mass `m_i`, centre of mass `r_i` and inertia tensor `I_i` about its centre of mass
 /// are in DH frame i (the frame at the joint after the link), as in the toolbox. Entries that the
 /// source gives as zero (the products of inertia, most of the DH offsets, some centre-of-mass

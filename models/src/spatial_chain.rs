@@ -6,6 +6,10 @@ use wip_runtime::Model;
 /// preceded by symbolic offsets along x and z; every link has a symbolic mass, centre of mass and
 /// full inertia tensor (about its centre of mass). Gravity `[0, 0, −g]`. Coordinates `q0 … q5`
 /// (rad). This model exists to keep the derivation fast on a real robot's worth of symbols.
+///
+/// Inputs (`#[input]`, N·m): `tau_q<i>`, the torque of joint i about its own axis in link i's
+/// frame, on link i with its reaction on link i − 1 (none for joint 0, driven from the ground),
+/// so `B = I`.
 #[derive(Model, Clone, Debug, PartialEq)]
 #[model(coordinates(q0, q1, q2, q3, q4, q5), gravity = [0, 0, -g])]
 #[body(name = l0, frame = [trans_x(a0), trans_z(d0), rot_z(q0)], mass = m0, com = [cx0, cy0, cz0], inertia = [[ixx0, ixy0, ixz0], [ixy0, iyy0, iyz0], [ixz0, iyz0, izz0]])]

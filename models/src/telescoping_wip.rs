@@ -5,6 +5,10 @@ use wip_runtime::Model;
 /// The planar WIP of [`crate::PlanarWip`] with a sliding mass along the pendulum: `s` (m) is the
 /// slider's distance from the axle along the body's axis, so the system's centre of mass height
 /// changes with `s`. Coordinates (x, alpha, s); the slider is driven by a linear actuator.
+///
+/// No `#[input]`s: the slider's actuator pushes the slider and, reversed, the body, and a force
+/// cannot take a `reaction` yet; the `wip` command types B = `[[1/r, 0], [−1, 0], [0, 1]]` (wheel
+/// torque τ with its reaction on the body, slider force).
 #[derive(Model, Clone, Debug, PartialEq)]
 #[model(coordinates(x, alpha, s), gravity = [0, 0, -g])]
 #[body(name = platform, frame = [trans_x(x)], mass = m_p)]

@@ -11,6 +11,9 @@ use wip_runtime::Model;
 /// inertia `i_i` about its centre of mass, about z. Each link frame is one modified DH row
 /// `mdh(l_{i−1}, 0, 0, q_i) = trans_x(l_{i−1}) · rot_z(q_i)`: the frame sits at joint i with x
 /// along link i.
+///
+/// Inputs (`#[input]`, N·m, about joint i's z axis): `tau_q1` on link 1 from the ground,
+/// `tau_q2` and `tau_q3` on links 2 and 3 with their reactions on the link before, so `B = I`.
 #[derive(Model, Clone, Debug, PartialEq)]
 #[model(coordinates(q1, q2, q3), gravity = [0, -g, 0])]
 #[body(name = link1, frame = [mdh(0, 0, 0, q1)], mass = m1, com = [lc1, 0, 0], inertia = diag(0, 0, i1))]

@@ -11,6 +11,9 @@ use wip_runtime::Model;
 /// the textbook's symbols, so the textbook's closed form applies directly:
 /// `m11 = m1 lc1² + m2 (l1² + lc2² + 2 l1 lc2 cos q2) + I1 + I2`,
 /// `m12 = m2 (lc2² + l1 lc2 cos q2) + I2`, `m22 = m2 lc2² + I2`.
+///
+/// Inputs (`#[input]`, N·m, about +z): `tau_q1` on link 1 from the ground, `tau_q2` on link 2
+/// with its reaction on link 1, so `B = I`.
 #[derive(Model, Clone, Debug, PartialEq)]
 #[model(coordinates(q1, q2), gravity = [0, -g, 0])]
 #[body(name = upper, frame = [rot_z(q1)], mass = m1, com = [lc1, 0, 0], inertia = diag(0, 0, i1))]

@@ -80,8 +80,11 @@ pub fn gradient<const N: usize>(
 /// by the size of what it compares.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Structure {
-    /// `‖M − Mᵀ‖ / ‖M‖` (Property 3.4).
-    pub symmetry: f64,
+    /// Property 3.4 checked against the reference CRBA, each triangle on its own:
+    /// `max(‖upper(M − M_CRBA)‖, ‖lower(M − M_CRBA)‖) / ‖M_CRBA‖`. The emitter writes both
+    /// triangles of M from one value, so `M − Mᵀ` would be zero whatever that value is; against
+    /// an independent M, a wrong entry shows in the triangle that holds it.
+    pub triangles: f64,
     /// Smallest eigenvalue of M over the samples (Property 3.5; must be > 0).
     pub min_eigenvalue: f64,
     /// `‖N + Nᵀ‖ / ‖Ṁ‖` with `N = Ṁ − 2C`, Ṁ by central differences (Property 3.15).
@@ -95,7 +98,10 @@ pub struct Structure {
     pub coriolis_consistency: f64,
     /// `‖C − Σ_i c_i·k q̇_i‖ / ‖C‖` between the Christoffel symbols and C (eq. 3.60).
     pub christoffel_consistency: f64,
-    /// `‖prepared − direct‖` between `Model::prepare` and the direct methods.
+    /// `‖prepared − reference‖ / ‖reference‖` for M (CRBA), C q̇ + G (RNEA) and G, with
+    /// [`Model::prepare`]'s constants: the direct methods call the same `*_with` functions and
+    /// would agree with any constants, right or stale, so the comparison is with the reference
+    /// algorithms, run on the model's description (frames and pseudo-inertias).
     pub prepared: f64,
 }
 
@@ -109,12 +115,16 @@ pub fn structure<M: Model<N>, const N: usize>(
     let mut rng = Rng::new(seed);
     let mut s = Structure { min_eigenvalue: f64::INFINITY, ..Default::default() };
     let prepared = model.prepare::<f64>();
+    let mut ws = ReferenceWorkspace::<f64, N>::new::<M>();
     for _ in 0..samples {
         let q: SVector<f64, N> = rng.vector(q_range);
         let qd: SVector<f64, N> = rng.vector(1.0);
         let m = model.mass_matrix(&q);
-        let scale = max_abs(&m).max(1e-300);
-        s.symmetry = s.symmetry.max(max_abs(&(m - m.transpose())) / scale);
+        let m_ref = reference::mass_matrix(model, &mut ws, &q);
+        let scale = max_abs(&m_ref).max(1e-300);
+        let d = m - m_ref;
+        s.triangles =
+            s.triangles.max(max_abs(&d.upper_triangle()).max(max_abs(&d.lower_triangle())) / scale);
         let eig = DMatrix::from_iterator(N, N, m.iter().copied()).symmetric_eigenvalues().min();
         s.min_eigenvalue = s.min_eigenvalue.min(eig);
         let c = model.coriolis_matrix(&q, &qd);
@@ -133,9 +143,12 @@ pub fn structure<M: Model<N>, const N: usize>(
         let c_from =
             SMatrix::<f64, N, N>::from_fn(|k, j| (0..N).map(|i| ch[i][j][k] * qd[i]).sum());
         s.christoffel_consistency = s.christoffel_consistency.max(rel_err(&c_from, &c));
-        let dp = max_abs(&(prepared.mass_matrix(&q) - m))
-            + max_abs(&(prepared.coriolis_vector(&q, &qd) - cqd))
-            + max_abs(&(prepared.gravity(&q) - g));
+        let nle_ref = reference::coriolis_plus_gravity(model, &mut ws, &q, &qd);
+        let g_ref = reference::gravity_torque(model, &mut ws, &q);
+        let dp = rel_err(&prepared.mass_matrix(&q), &m_ref)
+            .max(rel_err(&(prepared.coriolis_vector(&q, &qd) + prepared.gravity(&q)), &nle_ref))
+            .max(rel_err(&prepared.nonlinear_effects(&q, &qd), &nle_ref))
+            .max(rel_err(&prepared.gravity(&q), &g_ref));
         s.prepared = s.prepared.max(dp);
     }
     s
@@ -145,7 +158,10 @@ impl Structure {
     /// Asserts every residual is within `fd_tol` (finite-difference checks) or `exact_tol`
     /// (identities that hold to rounding), and that M is positive definite.
     pub fn assert_ok(&self, name: &str, exact_tol: f64, fd_tol: f64) {
-        assert!(self.symmetry <= exact_tol, "{name}: M not symmetric: {self:?}");
+        assert!(
+            self.triangles <= exact_tol,
+            "{name}: a triangle of M differs from the reference CRBA's: {self:?}"
+        );
         assert!(self.min_eigenvalue > 0.0, "{name}: M not positive definite: {self:?}");
         assert!(self.skew <= fd_tol, "{name}: Ṁ − 2C not skew-symmetric: {self:?}");
         assert!(self.gravity_gradient <= fd_tol, "{name}: G ≠ ∇P: {self:?}");
@@ -155,7 +171,10 @@ impl Structure {
         );
         assert!(self.coriolis_consistency <= exact_tol, "{name}: C q̇ ≠ C·q̇: {self:?}");
         assert!(self.christoffel_consistency <= exact_tol, "{name}: C ≠ Σ c_ijk q̇_i: {self:?}");
-        assert!(self.prepared <= exact_tol, "{name}: prepared and direct differ: {self:?}");
+        assert!(
+            self.prepared <= exact_tol,
+            "{name}: the prepared M, C q̇ + G or G differs from the reference: {self:?}"
+        );
     }
 }
 

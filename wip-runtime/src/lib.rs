@@ -34,6 +34,13 @@ pub use physical::{check_pseudo_inertia, PHYSICAL_TOLERANCE};
 pub use regressor::{ReducedRegressor, Regressor};
 pub use wip_derive::Model;
 
+/// The workspace's README, so that its example (section "Example") is compiled and run by
+/// `cargo test --doc -p wip-runtime` and cannot drift from the API. Its illustrative fragments
+/// are `rust,ignore`; its shell, TOML and output blocks are marked as such, so rustdoc skips them.
+#[cfg(doctest)]
+#[doc = include_str!("../../README.md")]
+pub struct ReadmeDoctests;
+
 /// Re-exported so users can name the matrix types of the API without matching our nalgebra.
 pub use nalgebra;
 

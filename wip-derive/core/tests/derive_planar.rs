@@ -111,6 +111,31 @@ fn hand(p: &[f64], q: &[f64], qd: &[f64]) -> ([[f64; 2]; 2], [f64; 2], [f64; 2],
     )
 }
 
+/// Seeded parameter sets and states (SplitMix64): every parameter in [0.05, 2] (g in [1, 20]),
+/// q in [−3, 3], q̇ in [−2, 2], so a term with a wrong parameter, factor or sign shows.
+fn samples(n: usize) -> Vec<([f64; 10], [f64; 2], [f64; 2])> {
+    let mut state = 0x5eed_u64;
+    let mut unit = move || {
+        state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        (z ^ (z >> 31)) as f64 / u64::MAX as f64
+    };
+    (0..n)
+        .map(|_| {
+            let mut p = [0.0; 10];
+            for x in &mut p {
+                *x = 0.05 + 1.95 * unit();
+            }
+            p[9] = 1.0 + 19.0 * unit();
+            let q = [6.0 * unit() - 3.0, 6.0 * unit() - 3.0];
+            let qd = [4.0 * unit() - 2.0, 4.0 * unit() - 2.0];
+            (p, q, qd)
+        })
+        .collect()
+}
+
 // The loops spell out M[j][k] against the chapter's m_jk.
 #[allow(clippy::needless_range_loop)]
 #[test]
@@ -118,30 +143,30 @@ fn planar_wip_matches_chapter_eqs_3_78_and_3_80() {
     let model = planar_wip();
     let d = derive(&model).expect("derives");
     let lag = d.lagrangian.as_ref().expect("a two-coordinate model has the Lagrangian forms");
-    // Fully expanded and simplified: the chapter's entries term for term.
-    assert_eq!(lag.mass_matrix[0][0].len(), 4, "m_p + 2 m_w + 2 i_w / r² + m");
-    assert_eq!(lag.mass_matrix[0][1].len(), 1, "m l cos α");
-    assert_eq!(lag.mass_matrix[1][1].len(), 2, "i_m + m l²");
-    let params = [0.7, 0.3, 0.02, 0.11, 4.0, 0.45, 0.3, 0.25, 0.2, 9.81];
-    for (q, qd) in
-        [([0.3, -0.4], [1.2, 0.7]), ([-1.0, 2.5], [-0.3, -2.0]), ([0.0, 0.0], [0.5, 0.5])]
-    {
+    // Every entry of M (both triangles), C q̇, G and P equals the chapter's closed form (`hand`)
+    // at seeded random parameters and states, to rounding.
+    for (params, q, qd) in samples(50) {
         let env = Env { params: &params, q: &q, qd: &qd };
         let (m, cqd, g, pe) = hand(&params, &q, &qd);
-        let close = |a: f64, b: f64| (a - b).abs() <= 1e-13 * (1.0 + b.abs());
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * (1.0 + b.abs());
+        let at = format!("at p = {params:?}, q = {q:?}, q̇ = {qd:?}");
         for j in 0..2 {
             for k in 0..2 {
                 let got = d.sym.eval(&lag.mass_matrix[j][k], &env);
-                assert!(close(got, m[j][k]), "M[{j}][{k}] = {got}, hand {}", m[j][k]);
+                assert!(close(got, m[j][k]), "M[{j}][{k}] = {got}, chapter {} {at}", m[j][k]);
             }
             let got = d.sym.eval(&lag.coriolis_vector[j], &env);
-            assert!(close(got, cqd[j]), "(C q̇)[{j}] = {got}, hand {}", cqd[j]);
+            assert!(close(got, cqd[j]), "(C q̇)[{j}] = {got}, chapter {} {at}", cqd[j]);
             let got = d.sym.eval(&d.gravity[j], &env);
-            assert!(close(got, g[j]), "G[{j}] = {got}, hand {}", g[j]);
+            assert!(close(got, g[j]), "G[{j}] = {got}, chapter {} {at}", g[j]);
         }
         let got = d.sym.eval(&d.potential_energy, &env);
-        assert!(close(got, pe), "P = {got}, hand {pe}");
+        assert!(close(got, pe), "P = {got}, chapter {pe} {at}");
     }
+    // Fully expanded and simplified: as many terms as the chapter's entries have.
+    assert_eq!(lag.mass_matrix[0][0].len(), 4, "m_p + 2 m_w + 2 i_w / r² + m");
+    assert_eq!(lag.mass_matrix[0][1].len(), 1, "m l cos α");
+    assert_eq!(lag.mass_matrix[1][1].len(), 2, "i_m + m l²");
 }
 
 #[test]
