@@ -6,12 +6,18 @@ use wip_runtime::Model;
 /// forward position, `alpha1` the lower link's tilt from upright and `alpha2` the upper link's
 /// tilt relative to the lower one (rad, positive leaning forward). Wheels roll without slipping
 /// (wheel angle x / r); conventions as [`crate::PlanarWip`].
+///
+/// Inputs (`#[input]`, N·m, about +y): `tau`, the total wheel torque, on the wheels with its
+/// reaction on the lower link (column `[1/r, −1, 0]ᵀ` of B), and `tau_2`, the hip torque on the
+/// upper link with its reaction on the lower one (column `[0, 0, 1]ᵀ`).
 #[derive(Model, Clone, Debug, PartialEq)]
 #[model(coordinates(x, alpha1, alpha2), gravity = [0, 0, -g])]
 #[body(name = base, frame = [trans_x(x)], mass = m_b)]
 #[body(name = wheels, frame = [trans_x(x), rot_y(x / r)], mass = 2 * m_w, inertia = diag(0, 2 * i_w, 0))]
 #[body(name = lower, parent = base, frame = [rot_y(alpha1)], mass = m1, com = [0, 0, c1], inertia = diag(i1, i1, 0))]
 #[body(name = upper, parent = lower, frame = [trans_z(l1), rot_y(alpha2)], mass = m2, com = [0, 0, c2], inertia = diag(i2, i2, 0))]
+#[input(name = tau, torque = [0, 1, 0], body = wheels, reaction = lower)]
+#[input(name = tau_2, torque = [0, 1, 0], body = upper, reaction = lower)]
 pub struct DoublePendulumWip {
     /// Base (chassis) mass (kg).
     pub m_b: f64,
