@@ -273,10 +273,21 @@ pub fn check_reduced<M, const N: usize, const NV: usize, const NC: usize, const 
     M: Constrained<N, NV, NC, NU>,
 {
     let mut rng = Rng::new(seed);
-    for _ in 0..50 {
+    let mut accepted = 0;
+    for _ in 0..1000 {
+        if accepted == 50 {
+            break;
+        }
         let q: SVector<f64, N> = rng.vector(2.0);
         let nu: SVector<f64, NV> = rng.vector(1.5);
         let s = model.null_space_basis(&q);
+        // A null space that divides by a configuration-dependent determinant grows without bound
+        // near its singular poses, and with it the finite-difference error of the Ṡ and
+        // d/dt M̄ checks: keep to poses where S is moderate (|S| ≤ 20).
+        if M::NULL_SPACE_SINGULAR.is_some() && max_abs(&s) > 20.0 {
+            continue;
+        }
+        accepted += 1;
         let a = model.constraint_matrix(&q);
         assert!(max_abs(&(a * s)) < 1e-13, "{}: A S ≠ 0", M::NAME);
         let qd = s * nu;
@@ -293,9 +304,9 @@ pub fn check_reduced<M, const N: usize, const NV: usize, const NC: usize, const 
             / (2.0 * h);
         let sdot = model.null_space_basis_rate(&q, &qd);
         assert!(
-            max_abs(&(sdot - sdot_fd)) < 1e-7,
-            "{}: Ṡ differs from finite differences",
-            M::NAME
+            max_abs(&(sdot - sdot_fd)) < 1e-7 * max_abs(&sdot).max(1.0),
+            "{}: Ṡ = {sdot} differs from finite differences {sdot_fd} at {q}",
+            M::NAME,
         );
         let cnu = model.reduced_coriolis_vector(&q, &nu);
         let want = s.transpose() * (m * sdot * nu + model.coriolis_vector(&q, &qd));
@@ -327,6 +338,11 @@ pub fn check_reduced<M, const N: usize, const NV: usize, const NC: usize, const 
             - model.reduced_mass_matrix(&(q - qd * h)))
             / (2.0 * h);
         let nmat: SMatrix<f64, NV, NV> = mbdot - cb * 2.0;
-        assert!(max_abs(&(nmat + nmat.transpose())) < 1e-6, "{}: d/dt M̄ − 2C̄ not skew", M::NAME);
+        assert!(
+            max_abs(&(nmat + nmat.transpose())) < 1e-6 * max_abs(&mbdot).max(1.0),
+            "{}: d/dt M̄ − 2C̄ not skew",
+            M::NAME
+        );
     }
+    assert_eq!(accepted, 50, "{}: too few poses away from S(q)'s singular set", M::NAME);
 }

@@ -1,9 +1,9 @@
 //! Traits for models with inputs and with velocity constraints, implemented by `#[derive(Model)]`
 //! when the description has `#[input(...)]`, `#[rolling(...)]` or `#[constraint(...)]`.
 
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
-use crate::{Model, Scalar};
+use crate::{Error, Model, Scalar};
 
 /// A model with `NU` inputs (actuator torques, external forces): `M q̈ + C q̇ + G = B(q) u`.
 pub trait Actuated<const N: usize, const NU: usize>: Model<N> {
@@ -37,6 +37,34 @@ pub trait Constrained<const N: usize, const NV: usize, const NC: usize, const NU
     /// The classification in words: S, the Lie brackets that raised the rank, Δ*, and the
     /// integrated holonomic constraints.
     const CLASSIFICATION: &'static str;
+
+    /// What each position-level constraint φ_i(q) = 0 holds, in the order of
+    /// [`Constrained::position_residual`]: the `#[holonomic]` axes and the ground contact of a
+    /// wheel whose centre moves vertically. Empty when the model states none.
+    const POSITION_CONSTRAINTS: &'static [&'static str] = &[];
+    /// det [A; H] as an expression, when S(q) divides by a determinant that depends on the
+    /// configuration (S is singular where it vanishes); `None` when S(q) is defined everywhere.
+    const NULL_SPACE_SINGULAR: Option<&'static str> = None;
+
+    /// φ(q), one entry per [`Constrained::POSITION_CONSTRAINTS`]; its gradient rows are rows of
+    /// A(q), so a motion q̇ = S ν keeps φ̇ = 0 and φ drifts only with the integrator's error.
+    fn position_residual_with<T: Scalar>(
+        _k: &Self::Constants<T>,
+        _q: &SVector<T, N>,
+    ) -> DVector<T> {
+        DVector::zeros(0)
+    }
+    /// ∂φ/∂q, `POSITION_CONSTRAINTS.len()` × N.
+    fn position_jacobian_with<T: Scalar>(
+        _k: &Self::Constants<T>,
+        _q: &SVector<T, N>,
+    ) -> DMatrix<T> {
+        DMatrix::zeros(0, N)
+    }
+    /// det [A; H] at q when [`Constrained::NULL_SPACE_SINGULAR`] is `Some`; one otherwise.
+    fn null_space_determinant_with<T: Scalar>(_k: &Self::Constants<T>, _q: &SVector<T, N>) -> T {
+        T::one()
+    }
 
     /// A(q), NC × N, independent rows.
     fn constraint_matrix_with<T: Scalar>(
@@ -140,5 +168,83 @@ pub trait Constrained<const N: usize, const NV: usize, const NC: usize, const NU
     /// B̄(q); see [`Constrained::reduced_input_matrix_with`].
     fn reduced_input_matrix<T: Scalar>(&self, q: &SVector<T, N>) -> SMatrix<T, NV, NU> {
         Self::reduced_input_matrix_with(&self.constants(), q)
+    }
+    /// φ(q); see [`Constrained::position_residual_with`].
+    fn position_residual<T: Scalar>(&self, q: &SVector<T, N>) -> DVector<T> {
+        Self::position_residual_with(&self.constants(), q)
+    }
+    /// ∂φ/∂q; see [`Constrained::position_jacobian_with`].
+    fn position_jacobian<T: Scalar>(&self, q: &SVector<T, N>) -> DMatrix<T> {
+        Self::position_jacobian_with(&self.constants(), q)
+    }
+    /// det [A; H]; see [`Constrained::null_space_determinant_with`].
+    fn null_space_determinant<T: Scalar>(&self, q: &SVector<T, N>) -> T {
+        Self::null_space_determinant_with(&self.constants(), q)
+    }
+    /// S(q), or [`Error::SingularNullSpace`] where the determinant it divides by is below
+    /// `tolerance` times its scale (the largest |det| of the parameters' units is not known, so
+    /// the scale is 1: pass a tolerance in the determinant's own units).
+    fn try_null_space_basis(
+        &self,
+        q: &SVector<f64, N>,
+        tolerance: f64,
+    ) -> Result<SMatrix<f64, N, NV>, Error> {
+        if let Some(index) = q.iter().position(|x| !x.is_finite()) {
+            return Err(Error::NonFinite { input: "q", index });
+        }
+        if let Some(expression) = Self::NULL_SPACE_SINGULAR {
+            let determinant = self.null_space_determinant(q);
+            if !(determinant.abs() > tolerance) {
+                return Err(Error::SingularNullSpace { determinant, expression });
+            }
+        }
+        Ok(self.null_space_basis(q))
+    }
+}
+
+/// Moves q onto φ(q) = 0 by Gauss–Newton steps of least norm, Δq = −Jᵀ (J Jᵀ)⁻¹ φ: the
+/// projection that drift control applies after an integration step, since integrating
+/// q̇ = S ν keeps φ̇ = 0 but lets φ itself drift with the integrator's error. Returns the final
+/// max |φ_i|; [`Error::NoConvergence`] if it is not below `tolerance` after `max_iterations`
+/// or where the gradients of φ are dependent (J Jᵀ singular: `iterations` is then 0). A model
+/// without position constraints returns 0 at once.
+pub fn project_positions<M, const N: usize, const NV: usize, const NC: usize, const NU: usize>(
+    model: &M,
+    q: &mut SVector<f64, N>,
+    tolerance: f64,
+    max_iterations: usize,
+) -> Result<f64, Error>
+where
+    M: Constrained<N, NV, NC, NU>,
+{
+    if M::POSITION_CONSTRAINTS.is_empty() {
+        return Ok(0.0);
+    }
+    if let Some(index) = q.iter().position(|x| !x.is_finite()) {
+        return Err(Error::NonFinite { input: "q", index });
+    }
+    let k = model.constants::<f64>();
+    for _ in 0..max_iterations {
+        let phi = M::position_residual_with(&k, q);
+        let worst = phi.amax();
+        if worst <= tolerance {
+            return Ok(worst);
+        }
+        let j = M::position_jacobian_with(&k, q);
+        let jjt = &j * j.transpose();
+        let Some(lambda) = jjt.cholesky().map(|c| c.solve(&phi)) else {
+            // The constraints' gradients are dependent here: a singular pose of the loop.
+            return Err(Error::NoConvergence { what: "position projection", iterations: 0 });
+        };
+        let step = j.transpose() * lambda;
+        for i in 0..N {
+            q[i] -= step[i];
+        }
+    }
+    let worst = M::position_residual_with(&k, q).amax();
+    if worst <= tolerance {
+        Ok(worst)
+    } else {
+        Err(Error::NoConvergence { what: "position projection", iterations: max_iterations })
     }
 }

@@ -124,6 +124,15 @@ pub enum Error {
         /// What cannot be differentiated.
         what: &'static str,
     },
+    /// S(q) does not exist at this configuration: det [A; H], which a configuration-dependent
+    /// null space divides by, is (numerically) zero, so the chosen independent velocities no
+    /// longer determine q̇ (a linkage's change point, a straightened leg).
+    SingularNullSpace {
+        /// det [A; H] here.
+        determinant: f64,
+        /// The model's `NULL_SPACE_SINGULAR`: the determinant as an expression.
+        expression: &'static str,
+    },
 }
 
 impl fmt::Display for InertiaDefect {
@@ -186,6 +195,12 @@ impl fmt::Display for Error {
             Self::NotDifferentiable { what } => {
                 write!(f, "{what} has no exact derivative (it is an f64 closure)")
             }
+            Self::SingularNullSpace { determinant, expression } => write!(
+                f,
+                "S(q) is singular here: det [A; H] = {expression} is {determinant:e}, so the \
+                 independent velocities no longer determine the others; move away from this pose \
+                 or choose other independent velocities"
+            ),
         }
     }
 }

@@ -20,7 +20,7 @@ pub mod spatial;
 #[cfg(feature = "std")]
 pub mod urdf;
 
-pub use constrained::{Actuated, Constrained};
+pub use constrained::{project_positions, Actuated, Constrained};
 #[cfg(feature = "std")]
 pub use constrained_plant::ConstrainedPlant;
 pub use error::{Error, InertiaDefect};

@@ -726,6 +726,22 @@ fn plan_constrained(plan: &mut Plan, consts: &mut ConstTable, d: &Derived) {
         let cand = candidate(sym, consts, Form::Direct, None, |s| matrix(s, entries, cols));
         choose(plan, consts, Trait::Constrained, name, vec![cand]);
     }
+    if !c.positions.is_empty() {
+        let residual: Vec<Vec<Poly>> =
+            c.positions.iter().map(|p| vec![p.residual.clone()]).collect();
+        let gradient: Vec<Vec<Poly>> = c.positions.iter().map(|p| p.gradient.clone()).collect();
+        for (name, entries, cols) in
+            [("position_residual", &residual, 1), ("position_jacobian", &gradient, n)]
+        {
+            let cand = candidate(sym, consts, Form::Direct, None, |s| matrix(s, entries, cols));
+            choose(plan, consts, Trait::Constrained, name, vec![cand]);
+        }
+    }
+    if let Some(det) = &c.singular_where {
+        let entries = vec![vec![det.clone()]];
+        let cand = candidate(sym, consts, Form::Direct, None, |s| matrix(s, &entries, 1));
+        choose(plan, consts, Trait::Constrained, "null_space_determinant", vec![cand]);
+    }
     let s_ops = plan.ops("null_space_basis");
     let sd_ops = plan.ops("null_space_basis_rate");
     let m_ops = plan.ops("mass_matrix");

@@ -368,6 +368,13 @@ impl<'a> Scheduler<'a> {
                 let def = self.sym.vars()[*v as usize].def.clone();
                 self.value(&def)
             }
+            Atom::Reciprocal(b) => {
+                let b = *b;
+                let base = self.atom(b);
+                let dst = self.fresh();
+                self.instrs.push(Instr::Recip { dst, a: base });
+                Operand::Local(dst)
+            }
             Atom::Sin(angle) | Atom::Cos(angle) => {
                 let arg = match angle {
                     Angle::Coordinate { coord, coeff, scale } => {

@@ -77,6 +77,24 @@ pub struct ConstrainedDynamics {
     pub reduced: Option<ReducedDynamics>,
     /// B̄ = SᵀB, k × nu.
     pub reduced_input_matrix: Vec<Vec<Poly>>,
+    /// det [A; H] when it depends on the configuration: S(q) divides by it and is singular
+    /// where it vanishes. `None` when S(q) is polynomial in the state (divides by parameters
+    /// only) or given by the user.
+    pub singular_where: Option<Poly>,
+    /// The rows that state a position φ(q) = 0 (each one's gradient is a row of A), for drift
+    /// control: the reduced dynamics keep φ̇ = 0, φ itself drifts with the integrator.
+    pub positions: Vec<PositionConstraint>,
+}
+
+/// One position-level constraint φ_i(q) = 0.
+#[derive(Clone, Debug)]
+pub struct PositionConstraint {
+    /// φ_i(q).
+    pub residual: Poly,
+    /// ∂φ_i/∂q_j, j = 0..n.
+    pub gradient: Vec<Poly>,
+    /// What it holds, for the generated `POSITION_CONSTRAINTS`.
+    pub description: String,
 }
 
 /// The expanded M and C, from which the reduced dynamics are derived in closed form.
@@ -340,6 +358,21 @@ fn rolling_rows(
     Ok([long, lat, vertical].into_iter().filter(|row| row.iter().any(|p| !p.is_zero())).collect())
 }
 
+/// World position of a body point: p + R point.
+fn point_position(sym: &mut Sym, kin: &Kinematics, link: usize, point: &[Poly; 3]) -> [Poly; 3] {
+    let world = kin.world[link].clone();
+    [0, 1, 2].map(|i| {
+        let mut s = world.p[i].clone();
+        for k in 0..3 {
+            if !world.r[i][k].is_zero() && !point[k].is_zero() {
+                let t = sym.mul(&world.r[i][k], &point[k]);
+                s = sym.add(&s, &t);
+            }
+        }
+        s
+    })
+}
+
 /// The rows of A(q) of a position-level constraint: for each world axis k of `axes`, the
 /// derivatives ∂/∂q_j of the k-th world coordinate of `point` (of link `a`) minus that of `at`
 /// (of link `b`, or fixed in the world).
@@ -489,7 +522,11 @@ pub fn derive_constraints(
     // lateral row), then insist on independence.
     let mut rows: Vec<Vec<Poly>> = Vec::new();
     let mut origin = Vec::new();
+    // φ(q) of each row that states a position (a `#[holonomic]` axis, a wheel's ground
+    // contact), for drift control at run time; the row is its gradient.
+    let mut positions: Vec<PositionConstraint> = Vec::new();
     for (idx, row) in cons.rows.iter().enumerate() {
+        let mut residuals: Vec<Option<PositionConstraint>> = Vec::new();
         let new_rows: Vec<Vec<Poly>> = match row {
             ConstraintRow::Explicit { row, .. } => {
                 let polys = row
@@ -509,6 +546,22 @@ pub fn derive_constraints(
                     .ok_or_else(|| internal("a point broke a checked invariant"))?;
                 let rows =
                     holonomic_rows(sym, kin, (*link, &point), other.map(|o| (o, &at)), axes, n);
+                let here = point_position(sym, kin, *link, &point);
+                let there = match other {
+                    Some(o) => point_position(sym, kin, *o, &at),
+                    None => at.clone(),
+                };
+                let name = &model.links[*link].name;
+                let to = other.map_or("the world".to_string(), |o| model.links[o].name.to_string());
+                for &k in axes {
+                    let axis = ["x", "y", "z"][k];
+                    let residual = sym.sub(&here[k], &there[k]);
+                    residuals.push(Some(PositionConstraint {
+                        gradient: (0..n).map(|j| sym.diff(&residual, j)).collect(),
+                        residual,
+                        description: format!("{name}'s point minus {to}'s, along {axis}"),
+                    }));
+                }
                 if let Some(k) = rows.iter().position(|row| row.iter().all(Poly::is_zero)) {
                     let axis = ["x", "y", "z"][axes[k]];
                     return Err(ConstraintError {
@@ -526,11 +579,30 @@ pub fn derive_constraints(
                 check_wheel_spins(sym, model, kin, *link, *axle, *span)?;
                 let radius =
                     sym.from_expr(radius).ok_or_else(|| internal("a radius broke an invariant"))?;
-                rolling_rows(sym, kin, *link, &radius, *axle, n)
-                    .map_err(|message| ConstraintError { span: *span, message })?
+                let wheel_rows = rolling_rows(sym, kin, *link, &radius, *axle, n)
+                    .map_err(|message| ConstraintError { span: *span, message })?;
+                // The vertical row, when kept, is the last: the centre's height is the radius.
+                let vertical = kin.world[*link].p[2].clone();
+                let moves = (0..n).any(|j| !sym.diff(&vertical, j).is_zero());
+                residuals = vec![None; wheel_rows.len()];
+                if moves {
+                    if let Some(last) = residuals.last_mut() {
+                        let residual = sym.sub(&vertical, &radius);
+                        *last = Some(PositionConstraint {
+                            gradient: (0..n).map(|j| sym.diff(&residual, j)).collect(),
+                            residual,
+                            description: format!(
+                                "{}'s centre height minus its radius (ground contact)",
+                                model.links[*link].name
+                            ),
+                        });
+                    }
+                }
+                wheel_rows
             }
         };
-        for r in new_rows {
+        residuals.resize(new_rows.len(), None);
+        for (r, position) in new_rows.into_iter().zip(residuals) {
             let repeated =
                 rows.iter().any(|o| proportional(sym, &r, o) || proportional(sym, o, &r));
             if matches!(row, ConstraintRow::Rolling { .. }) && repeated {
@@ -538,6 +610,7 @@ pub fn derive_constraints(
             }
             rows.push(r);
             origin.push(idx);
+            positions.extend(position);
         }
     }
     for i in 0..rows.len() {
@@ -571,6 +644,7 @@ pub fn derive_constraints(
     }
 
     // S(q): from the user, checked, or solved from [A; H] q̇ = [0; ν].
+    let mut singular_where = None;
     let (null_space, velocity_map) = match &cons.null_space {
         Some(user) => {
             let s: Vec<Vec<Poly>> = user
@@ -657,19 +731,15 @@ pub fn derive_constraints(
                     ),
                 });
             }
+            // A determinant that depends on the configuration (a closed loop, a leg whose
+            // height another leg must match) makes S(q) = adj([A; H]) / det a rational function:
+            // 1/det becomes an atom of its own, computed once per call, and S(q) is singular
+            // where det vanishes (the pose where the chosen velocities stop determining q̇;
+            // reported as `NULL_SPACE_SINGULAR` and by the runtime's checked calls).
+            let inv_det = sym.reciprocal(&det).ok_or_else(|| internal("zero determinant"))?;
             if !is_parameter_monomial(sym, &det) {
-                return Err(ConstraintError {
-                    span: cons.velocities[0].ident.span(),
-                    message: format!(
-                        "with the velocities ({}), det [A; H] = {} depends on the configuration or \
-                         is a sum, so S(q) would be singular where it vanishes (and the engine \
-                         divides only by parameters): choose other independent velocities",
-                        vel_names.join(", "),
-                        sym.to_text(&det, &names)
-                    ),
-                });
+                singular_where = Some(det.clone());
             }
-            let inv_det = sym.recip(&det).ok_or_else(|| internal("determinant not invertible"))?;
             // S_{i,κ} = adj([A;H])_{i, m+κ} / det = (−1)^{i+m+κ} det(minor without row m+κ, col i) / det
             let mut s = vec![vec![Poly::zero(); k]; n];
             for kappa in 0..k {
@@ -773,6 +843,8 @@ pub fn derive_constraints(
         closure_stop,
         reduced,
         reduced_input_matrix,
+        singular_where,
+        positions,
     }))
 }
 

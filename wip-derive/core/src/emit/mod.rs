@@ -454,6 +454,40 @@ fn emit_constrained(
     let mat = |r: &proc_macro2::Literal, c: &proc_macro2::Literal| quote!(::wip_runtime::__private::nalgebra::SMatrix<T, #r, #c>);
     let (t_a, t_s, t_m, t_b) = (mat(&ml, &nn), mat(&nn, &kl), mat(&kl, &kl), mat(&kl, &nul));
     let t_v = quote!(::wip_runtime::__private::nalgebra::SVector<T, #kl>);
+    // Position-level constraints and the determinant S(q) divides by, where the model has them
+    // (the trait's defaults say "none" otherwise). Sized at run time: a model's count of them is
+    // not one of the trait's const parameters.
+    let mut extra = TokenStream::new();
+    if !c.positions.is_empty() {
+        let h = u(c.positions.len());
+        let descriptions: Vec<&str> = c.positions.iter().map(|p| p.description.as_str()).collect();
+        let phi_body = body("position_residual");
+        let jac_body = body("position_jacobian");
+        let (t_phi, t_jac) = (mat(&h, &u(1)), mat(&h, &nn));
+        extra.extend(quote! {
+            const POSITION_CONSTRAINTS: &'static [&'static str] = &[#(#descriptions),*];
+            fn position_residual_with<T: ::wip_runtime::Scalar>(__wip_k: #k_ty, __wip_q: #qv) -> ::wip_runtime::__private::nalgebra::DVector<T> {
+                let __wip_phi: #t_phi = { #phi_body };
+                ::wip_runtime::__private::nalgebra::DVector::from_column_slice(__wip_phi.as_slice())
+            }
+            fn position_jacobian_with<T: ::wip_runtime::Scalar>(__wip_k: #k_ty, __wip_q: #qv) -> ::wip_runtime::__private::nalgebra::DMatrix<T> {
+                let __wip_j: #t_jac = { #jac_body };
+                ::wip_runtime::__private::nalgebra::DMatrix::from_column_slice(#h, #nn, __wip_j.as_slice())
+            }
+        });
+    }
+    if let Some(det) = &c.singular_where {
+        let det_body = body("null_space_determinant");
+        let det_text = text::determinant_text(model, d, det);
+        let t_det = mat(&u(1), &u(1));
+        extra.extend(quote! {
+            const NULL_SPACE_SINGULAR: ::core::option::Option<&'static str> = ::core::option::Option::Some(#det_text);
+            fn null_space_determinant_with<T: ::wip_runtime::Scalar>(__wip_k: #k_ty, __wip_q: #qv) -> T {
+                let __wip_det: #t_det = { #det_body };
+                __wip_det[0]
+            }
+        });
+    }
     out.extend(quote! {
         #[automatically_derived]
         impl ::wip_runtime::Constrained<#nn, #kl, #ml, #nul> for #name {
@@ -471,6 +505,7 @@ fn emit_constrained(
             fn reduced_gravity_with<T: ::wip_runtime::Scalar>(__wip_k: #k_ty, __wip_q: #qv) -> #t_v { #gb_body }
             fn reduced_nonlinear_effects_with<T: ::wip_runtime::Scalar>(__wip_k: #k_ty, __wip_q: #qv, __wip_nu: #nuv) -> #t_v { #nb_body }
             fn reduced_input_matrix_with<T: ::wip_runtime::Scalar>(__wip_k: #k_ty, __wip_q: #qv) -> #t_b { #bb_body }
+            #extra
         }
     });
     (out, text)

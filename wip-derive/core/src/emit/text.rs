@@ -125,7 +125,44 @@ pub fn classification_text(
     if c.holonomic > c.integrated.len() {
         t.push_str("holonomic constraint(s) not integrated in closed form\n");
     }
+    if !c.positions.is_empty() {
+        t.push_str(&format!(
+            "position constraints phi(q) = 0 ({}; their gradients are rows of A; the runtime \
+             projects q back onto them against drift):\n",
+            c.positions.len()
+        ));
+        for (i, p) in c.positions.iter().enumerate() {
+            t.push_str(&format!(
+                "  phi{} = {} ({})\n",
+                i + 1,
+                sym.to_text(&p.residual, &names),
+                p.description
+            ));
+        }
+    }
+    if let Some(det) = &c.singular_where {
+        t.push_str(&format!(
+            "S(q) divides by det [A; H] = {}: singular where it vanishes\n",
+            sym.to_text(det, &names)
+        ));
+    }
+    let mut shown: Vec<&Poly> = c.null_space.iter().flatten().collect();
+    shown.extend(c.fields.iter().flat_map(|f| f.components.iter()));
+    shown.extend(c.positions.iter().map(|p| &p.residual));
+    shown.extend(c.singular_where.iter());
+    for v in used_intermediates(sym, &shown) {
+        t.push_str(&format!("  where v{v} = {}\n", sym.to_text(&sym.vars()[v].def, &names)));
+    }
     t
+}
+
+/// det [A; H] as text, for `NULL_SPACE_SINGULAR`.
+pub fn determinant_text(model: &Model, d: &Derived, det: &Poly) -> String {
+    let params: Vec<String> = model.parameters.iter().map(Parameter::display_name).collect();
+    let values: Vec<Option<f64>> = model.parameters.iter().map(|p| p.folded).collect();
+    let coords: Vec<String> = model.coordinates.iter().map(|c| c.ident.to_string()).collect();
+    let names = Names { params: &params, coords: &coords, values: &values };
+    d.sym.to_text(det, &names)
 }
 
 /// The regrouping of one linear form in words, for the equations text.
@@ -177,6 +214,10 @@ fn used_intermediates(sym: &crate::sym::Sym, polys: &[&Poly]) -> Vec<usize> {
     while let Some(p) = stack.pop() {
         for (m, _) in p.terms() {
             for &(a, _) in m.iter() {
+                let a = match sym.atom(a).atom {
+                    crate::sym::Atom::Reciprocal(b) => b,
+                    _ => a,
+                };
                 if let crate::sym::Atom::Var(v) = sym.atom(a).atom {
                     if !used[v as usize] {
                         used[v as usize] = true;

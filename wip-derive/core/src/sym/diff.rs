@@ -76,6 +76,20 @@ impl Sym {
                 self.remember_derivative(a, j, d.clone());
                 d
             }
+            Atom::Reciprocal(b) => {
+                if let Some(d) = self.memo_derivative(a, j) {
+                    return d;
+                }
+                // ∂(1/b) = −(1/b)² ∂b
+                let db = self.diff_atom(b, j);
+                let r = self.atom_poly(a);
+                let r2 = self.mul(&r, &r);
+                let d = self.mul(&r2, &db);
+                let d = self.neg(&d);
+                let d = self.share(d);
+                self.remember_derivative(a, j, d.clone());
+                d
+            }
             Atom::Param(_)
             | Atom::Pi
             | Atom::Vel(_)

@@ -56,6 +56,7 @@ impl Sym {
                 let def = self.vars()[*v as usize].def.clone();
                 self.eval_poly(&def, env, cache)
             }
+            Atom::Reciprocal(b) => 1.0 / self.eval_atom(*b, env, cache),
         };
         cache[a as usize] = Some(v);
         v

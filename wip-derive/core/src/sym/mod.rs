@@ -75,6 +75,11 @@ pub enum Atom {
     Cos(Angle),
     /// A shared intermediate, index into [`Sym::vars`].
     Var(u32),
+    /// `1 / a` for another atom `a` that depends on the state (an intermediate, usually): the
+    /// determinant a configuration-dependent S(q) divides by. It is an atom of its own, with
+    /// positive exponents, because the polynomial algebra has no inverse of a sum; its
+    /// derivative is `−(1/a)² ∂a` (see `diff`).
+    Reciprocal(AtomId),
 }
 
 /// Facts about an atom that the algebra needs often.
@@ -308,6 +313,10 @@ impl Sym {
                 Angle::Constant(_) => (0, 0),
             },
             Atom::Var(v) => self.deps_of(&self.vars[*v as usize].def),
+            Atom::Reciprocal(b) => {
+                let base = &self.atoms[*b as usize];
+                (base.coord_deps, base.vel_deps)
+            }
         };
         let id = self.atoms.len() as AtomId;
         self.atoms.push(AtomInfo { atom: atom.clone(), coord_deps, vel_deps, partner: None });
@@ -533,6 +542,30 @@ impl Sym {
         let r = c.checked_recip();
         let r = self.rat(r);
         Some(Poly::from_canonical(vec![(inv, r)]))
+    }
+
+    /// `1 / a` for any non-zero `a`: [`Sym::recip`] where that applies (a parameter-only
+    /// monomial), otherwise a [`Atom::Reciprocal`] of `a` made an intermediate, so every use
+    /// divides by the same computed value. `None` for zero.
+    pub fn reciprocal(&mut self, a: &Poly) -> Option<Poly> {
+        if a.is_zero() {
+            return None;
+        }
+        if let Some(r) = self.recip(a) {
+            return Some(r);
+        }
+        let v = self.make_var(a.clone());
+        let [(m, c)] = v.terms.as_slice() else {
+            unreachable!("make_var returns a single term");
+        };
+        let &[(base, 1)] = m.as_slice() else {
+            // A single term that is not one atom (make_var keeps only atoms and numbers).
+            unreachable!("make_var returns an atom times ±1");
+        };
+        let negative = c.is_negative();
+        let id = self.intern(Atom::Reciprocal(base));
+        let r = self.atom_poly(id);
+        Some(if negative { self.neg(&r) } else { r })
     }
 
     /// Keeps a small polynomial as it is, and turns a larger one into a shared intermediate.

@@ -142,15 +142,22 @@ impl Sym {
     }
 
     fn render_term(&self, m: &Mono, c: Rational, names: &Names<'_>, style: Style) -> String {
+        let reciprocal_of = |a: AtomId| match self.atom(a).atom {
+            Atom::Reciprocal(b) => Some(b),
+            _ => None,
+        };
         let num: Vec<_> = m
             .iter()
-            .filter(|(_, e)| *e > 0)
+            .filter(|&&(a, e)| e > 0 && reciprocal_of(a).is_none())
             .map(|&(a, e)| self.render_power(a, e, names, style))
             .collect();
         let den: Vec<_> = m
             .iter()
-            .filter(|(_, e)| *e < 0)
-            .map(|&(a, e)| self.render_power(a, -e, names, style))
+            .filter_map(|&(a, e)| match reciprocal_of(a) {
+                Some(b) => Some((b, e)),
+                None => (e < 0).then_some((a, -e)),
+            })
+            .map(|(a, e)| self.render_power(a, e, names, style))
             .collect();
         let mut numer = Vec::new();
         if c.numer() != 1 || num.is_empty() {
@@ -236,6 +243,13 @@ impl Sym {
             }
             (Atom::Var(v), Style::Text) => format!("v{v}"),
             (Atom::Var(v), Style::Latex) => format!("v_{{{v}}}"),
+            // Only reached for a reciprocal standing alone; in a term it is a denominator.
+            (Atom::Reciprocal(b), Style::Text) => {
+                format!("1/{}", self.render_atom(*b, names, style))
+            }
+            (Atom::Reciprocal(b), Style::Latex) => {
+                format!("\\frac{{1}}{{{}}}", self.render_atom(*b, names, style))
+            }
         }
     }
 }
