@@ -2,7 +2,8 @@
 //! of three revolute joints, the coupler's end held to the rocker's in x and z.
 
 use wip_runtime::nalgebra::{Matrix2, SVector, Vector2};
-use wip_runtime::{project_positions, Constrained, Error, Model};
+use wip_runtime::simulate::{Rk4, Simulation, Termination};
+use wip_runtime::{project_positions, Constrained, ConstrainedPlant, Error, Model};
 use wip_tests::{check_reduced, reduced_rk4_step};
 
 /// Ground pivots at the origin and at (d, 0, 0); links of lengths a (crank), b (coupler), c
@@ -234,4 +235,20 @@ fn drift_control_keeps_the_loop_closed_for_ten_seconds() {
     assert!(held_gap < 1e-9, "with projection the loop opened by {held_gap:e} m");
     assert!(held_gap < free_gap / 100.0, "projection did little: {held_gap:e} vs {free_gap:e}");
     assert!(free_energy < 1e-5 && held_energy < 1e-5, "K + P: {free_energy:e}, {held_energy:e}");
+}
+
+/// The simulation driver applies drift control for a constrained plant: 10 s at 10 ms steps,
+/// every recorded pose closes the loop to 1e-9, and the run reports the drift it corrected.
+#[test]
+fn the_driver_corrects_drift_and_reports_it() {
+    let plant: ConstrainedPlant<FourBarCrank, 3, 1, 2, 0> = ConstrainedPlant::new(CRANK);
+    let start = close(&LINKAGE, 0.5, (-1.0, 1.0));
+    let sim =
+        Simulation::new(&plant, start, SVector::<f64, 1>::new(2.0)).until(10.0).record_every(0.1);
+    let run = sim.run(&mut Rk4::new(1e-2)).unwrap();
+    assert_eq!(run.termination, Termination::Completed);
+    let worst = run.samples.iter().map(|s| gap(&LINKAGE, &s.q).amax()).fold(0.0, f64::max);
+    assert!(worst < 1e-9, "a recorded pose opens the loop by {worst:e} m");
+    assert!(run.drift_corrections > 0 && run.max_position_residual > 1e-10, "{run:?}");
+    assert!(run.max_position_residual < 1e-6, "drift per step {:e}", run.max_position_residual);
 }

@@ -5,7 +5,7 @@ use core::marker::PhantomData;
 use nalgebra::SVector;
 
 use crate::error::Error;
-use crate::simulate::{check_finite, Plant};
+use crate::simulate::{check_finite, DriftCorrection, Plant};
 use crate::{Constrained, Model, Scalar};
 
 /// Carries the dimensions in the type without storing anything.
@@ -20,6 +20,10 @@ type Dims<const N: usize, const NV: usize, const NC: usize, const NU: usize> =
 pub struct ConstrainedPlant<M, const N: usize, const NV: usize, const NC: usize, const NU: usize> {
     /// The model.
     pub model: M,
+    /// Drift control of the model's position constraints (`Constrained::POSITION_CONSTRAINTS`):
+    /// after a step whose max |φ| exceeds this, q is projected back onto φ = 0 (to a thousandth
+    /// of it). `None` turns it off. Default 1e-10.
+    pub drift_tolerance: Option<f64>,
     _dims: PhantomData<Dims<N, NV, NC, NU>>,
 }
 
@@ -30,7 +34,7 @@ where
 {
     /// The reduced plant of `model`.
     pub fn new(model: M) -> Self {
-        Self { model, _dims: PhantomData }
+        Self { model, drift_tolerance: Some(1e-10), _dims: PhantomData }
     }
 
     /// ν from a q̇ that satisfies the constraints: the least-squares solution of S ν = q̇.
@@ -102,5 +106,19 @@ where
 
     fn potential_energy<T: Scalar>(&self, k: &Self::Cache<T>, q: &SVector<T, N>) -> T {
         M::potential_energy_with(k, q)
+    }
+
+    fn correct_drift(&self, q: &mut SVector<f64, N>) -> Result<DriftCorrection, Error> {
+        if M::POSITION_CONSTRAINTS.is_empty() {
+            return Ok(DriftCorrection::default());
+        }
+        let residual = self.model.position_residual(q).amax();
+        match self.drift_tolerance {
+            Some(tolerance) if residual > tolerance => {
+                crate::project_positions(&self.model, q, tolerance * 1e-3, 20)?;
+                Ok(DriftCorrection { residual, corrected: true })
+            }
+            _ => Ok(DriftCorrection { residual, corrected: false }),
+        }
     }
 }

@@ -111,6 +111,11 @@ pub struct Run<const NQ: usize, const NV: usize, const NU: usize, const NE: usiz
     pub termination: Termination,
     /// The integrator's work during this run.
     pub stats: IntegratorStats,
+    /// The largest position-constraint residual max |φ(q)| met after a step, before drift
+    /// control corrected it (0 for a plant without position constraints).
+    pub max_position_residual: f64,
+    /// How many steps drift control corrected.
+    pub drift_corrections: usize,
 }
 
 impl<const NQ: usize, const NV: usize, const NU: usize, const NE: usize> Default
@@ -128,6 +133,8 @@ impl<const NQ: usize, const NV: usize, const NU: usize, const NE: usize> Run<NQ,
             samples: Vec::new(),
             termination: Termination::Completed,
             stats: IntegratorStats::default(),
+            max_position_residual: 0.0,
+            drift_corrections: 0,
         }
     }
 
@@ -409,6 +416,8 @@ where
         run.samples.clear();
         run.termination = Termination::Completed;
         run.stats = IntegratorStats::default();
+        run.max_position_residual = 0.0;
+        run.drift_corrections = 0;
         let capacity = self.validate()?;
         run.samples.reserve(capacity);
 
@@ -458,6 +467,20 @@ where
             if let Err(error) = check_finite("q", &q).and_then(|()| check_finite("qd", &v)) {
                 self.record_last_good(run, &system, t_prev, &q_prev, &v_prev);
                 break Termination::Failed { t: t_prev, error };
+            }
+            match self.plant.correct_drift(&mut q) {
+                Ok(correction) => {
+                    run.max_position_residual = run.max_position_residual.max(correction.residual);
+                    if correction.corrected {
+                        run.drift_corrections += 1;
+                        // The integrator's stored derivative belongs to the uncorrected state.
+                        integrator.reset();
+                    }
+                }
+                Err(error) => {
+                    self.record_last_good(run, &system, t_prev, &q_prev, &v_prev);
+                    break Termination::Failed { t: t_prev, error };
+                }
             }
             if q.amax().max(v.amax()) > self.divergence_bound {
                 run.samples.push(self.sample(&system, t, &q, &v));

@@ -45,7 +45,9 @@ use nalgebra::SVector;
 pub use disturbance::{Disturbance, Forces, MappedPulse, NoDisturbance, Pulse};
 pub use dopri::{Dopri5, StepControl};
 pub use midpoint::ImplicitMidpoint;
-pub use plant::{CanonicalPlant, DerivedInput, InputFn, InputMap, Plant, UnconstrainedPlant};
+pub use plant::{
+    CanonicalPlant, DerivedInput, DriftCorrection, InputFn, InputMap, Plant, UnconstrainedPlant,
+};
 pub use rk4::Rk4;
 pub use system::{CanonicalSystem, ClosedLoop, OdeSystem};
 

@@ -73,6 +73,25 @@ pub trait Plant<const NQ: usize, const NV: usize, const NU: usize> {
         let _ = u;
         true
     }
+
+    /// Drift control, called by the driver after every accepted step: a plant with
+    /// position-level constraints φ(q) = 0 that its velocities keep only to first order (a
+    /// closed loop integrated in reduced velocities, a wheel held to the ground) moves q back
+    /// onto them. Returns max |φ| before the correction and whether q changed (the driver
+    /// then restarts a multistep or FSAL integrator). The default has nothing to correct.
+    fn correct_drift(&self, q: &mut SVector<f64, NQ>) -> Result<DriftCorrection, Error> {
+        let _ = q;
+        Ok(DriftCorrection::default())
+    }
+}
+
+/// What one [`Plant::correct_drift`] call did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DriftCorrection {
+    /// max |φ_i(q)| before the correction, m or rad.
+    pub residual: f64,
+    /// Whether q was moved.
+    pub corrected: bool,
 }
 
 /// A plant whose velocities are the time derivatives of its coordinates (`q̇ = ν`, `NQ = NV = N`)
