@@ -346,3 +346,89 @@ pub fn check_reduced<M, const N: usize, const NV: usize, const NC: usize, const 
     }
     assert_eq!(accepted, 50, "{}: too few poses away from S(q)'s singular set", M::NAME);
 }
+
+/// The reduced dynamics against the unreduced ones with constraint forces, by the runtime's
+/// reference algorithms: at seeded random (q, ν, u), with q̇ = S ν,
+///
+///   M q̈ − Aᵀ λ = B u − h(q, q̇),   A q̈ = −Ȧ q̇,
+///
+/// (M from the reference CRBA, h from the reference RNEA at q̈ = 0, Ȧ q̇ exactly by a dual-number
+/// derivative of the generated A along q̇) solved for q̈ and the multipliers λ, must give the
+/// q̈ = S ν̇ + Ṡ ν of the reduced equations M̄ ν̇ = B̄ u − (C̄ν + Ḡ), to 1e-9 relative. This
+/// checks S, Ṡ and the reduced forms against physics that knows nothing of S: only A, B and the
+/// links enter. Returns the largest |λ| met (the constraint forces are not zero in general, so
+/// a caller can assert the check exercised them).
+pub fn check_against_multipliers<
+    M,
+    const N: usize,
+    const NV: usize,
+    const NC: usize,
+    const NU: usize,
+>(
+    model: &M,
+    seed: u64,
+) -> f64
+where
+    M: Constrained<N, NV, NC, NU>,
+{
+    use wip_runtime::linearize::Dual64;
+    let mut rng = Rng::new(seed);
+    let mut ws = ReferenceWorkspace::<f64, N>::new::<M>();
+    let (mut accepted, mut largest_force) = (0, 0.0f64);
+    for _ in 0..400 {
+        if accepted == 20 {
+            break;
+        }
+        let q: SVector<f64, N> = rng.vector(2.0);
+        let nu: SVector<f64, NV> = rng.vector(1.5);
+        let u: SVector<f64, NU> = rng.vector(1.0);
+        let s = model.null_space_basis(&q);
+        if M::NULL_SPACE_SINGULAR.is_some() && max_abs(&s) > 20.0 {
+            continue; // near S's singular set the comparison measures conditioning
+        }
+        accepted += 1;
+        let qd = s * nu;
+        // Ȧ q̇ = (d/dε) A(q + ε q̇) q̇ at ε = 0.
+        let q_dual = SVector::<Dual64, N>::from_fn(|i, _| Dual64::new(q[i], qd[i]));
+        let a_dual = model.constraint_matrix(&q_dual);
+        let a = a_dual.map(|x| x.re);
+        let a_rate_qd = a_dual.map(|x| x.eps) * qd;
+        let m = reference::mass_matrix(model, &mut ws, &q);
+        let h = reference::inverse_dynamics(model, &mut ws, &q, &qd, &SVector::zeros());
+        let rhs_force = model.input_matrix(&q) * u - h;
+        // KKT system [M −Aᵀ; A 0] [q̈; λ] = [B u − h; −Ȧ q̇].
+        let size = N + NC;
+        let mut kkt = DMatrix::<f64>::zeros(size, size);
+        let mut rhs = wip_runtime::nalgebra::DVector::<f64>::zeros(size);
+        for i in 0..N {
+            for j in 0..N {
+                kkt[(i, j)] = m[(i, j)];
+            }
+            for r in 0..NC {
+                kkt[(i, N + r)] = -a[(r, i)];
+                kkt[(N + r, i)] = a[(r, i)];
+            }
+            rhs[i] = rhs_force[i];
+        }
+        for r in 0..NC {
+            rhs[N + r] = -a_rate_qd[r];
+        }
+        let solution = kkt.lu().solve(&rhs).expect("KKT matrix regular where A has full rank");
+        let qdd_kkt = SVector::<f64, N>::from_fn(|i, _| solution[i]);
+        let lambda_max = (0..NC).map(|r| solution[N + r].abs()).fold(0.0, f64::max);
+        largest_force = largest_force.max(lambda_max);
+
+        let rhs_reduced =
+            model.reduced_input_matrix(&q) * u - model.reduced_nonlinear_effects(&q, &nu);
+        let nud = model.reduced_mass_matrix(&q).cholesky().expect("M̄ SPD").solve(&rhs_reduced);
+        let qdd_reduced = s * nud + model.null_space_basis_rate(&q, &qd) * nu;
+        let err = max_abs(&(qdd_reduced - qdd_kkt)) / max_abs(&qdd_kkt).max(1.0);
+        assert!(
+            err < 1e-9,
+            "{}: reduced q̈ = {qdd_reduced} differs from the multiplier solution {qdd_kkt} by {err:e} at q = {q}",
+            M::NAME
+        );
+    }
+    assert_eq!(accepted, 20, "{}: too few poses away from S(q)'s singular set", M::NAME);
+    largest_force
+}

@@ -7,7 +7,7 @@ use wip_models::verify::{chapter_report, Verdict};
 use wip_models::{FullWip, MobilePlatform};
 use wip_runtime::nalgebra::SVector;
 use wip_runtime::Constrained;
-use wip_tests::{check_reduced, reduced_rk4_step};
+use wip_tests::{check_against_multipliers, check_reduced, reduced_rk4_step};
 
 /// Derives a model file through the engine (front end and all), as the macro does.
 fn derive_source(
@@ -116,6 +116,16 @@ fn reduced_dynamics_structure() {
     check_reduced(&FullWip::default(), 32);
     let p = FullWip { i_xz: -0.02, l: 0.5, ..Default::default() };
     check_reduced(&p, 33);
+}
+
+/// The reduced equations against M q̈ − Aᵀλ = B u − h with the reference CRBA/RNEA: the
+/// constraint forces are real (|λ| well above rounding) and the accelerations agree.
+#[test]
+fn reduced_dynamics_match_the_multiplier_solution() {
+    assert!(check_against_multipliers(&MobilePlatform::default(), 34) > 1e-3);
+    assert!(check_against_multipliers(&FullWip::default(), 35) > 1e-3);
+    let p = FullWip { i_xz: -0.02, l: 0.5, ..Default::default() };
+    assert!(check_against_multipliers(&p, 36) > 1e-3);
 }
 
 /// RK4 on q̇ = S ν, M̄ ν̇ = B̄ u − C̄ν − Ḡ with constant wheel torques: the holonomic constraint

@@ -4,7 +4,7 @@
 use wip_runtime::nalgebra::{Matrix2, SVector, Vector2};
 use wip_runtime::simulate::{Rk4, Simulation, Termination};
 use wip_runtime::{project_positions, Constrained, ConstrainedPlant, Error, Model};
-use wip_tests::{check_reduced, reduced_rk4_step};
+use wip_tests::{check_against_multipliers, check_reduced, reduced_rk4_step};
 
 /// Ground pivots at the origin and at (d, 0, 0); links of lengths a (crank), b (coupler), c
 /// (rocker), uniform rods; joint angles about y.
@@ -104,6 +104,7 @@ fn closure_rows_are_the_gap_derivatives() {
 #[test]
 fn reduced_dynamics_hold_their_identities() {
     check_reduced(&LINKAGE, 0x4ba);
+    assert!(check_against_multipliers(&LINKAGE, 0x4bc) > 1e-2);
 }
 
 /// RK4 on the reduced dynamics from a closed pose: K + P is conserved and the loop stays closed
@@ -150,6 +151,7 @@ fn the_derived_null_space_divides_by_the_loop_determinant() {
 #[test]
 fn derived_reduced_dynamics_hold_their_identities() {
     check_reduced(&CRANK, 0x4bb);
+    assert!(check_against_multipliers(&CRANK, 0x4bd) > 1e-2);
 }
 
 /// Both descriptions are one linkage: with ν_hand = q̇₁ / S_hand[0] the reduced equations agree

@@ -5,7 +5,7 @@
 use wip_runtime::nalgebra::SVector;
 use wip_runtime::reference::{self, ReferenceWorkspace};
 use wip_runtime::{Constrained, Model};
-use wip_tests::{check_reduced, reduced_rk4_step};
+use wip_tests::{check_against_multipliers, check_reduced, reduced_rk4_step};
 
 /// Body at (x, z) pitching by φ; the leg slides along the body's −z by s; the wheel spins by θ
 /// about the leg's y axis and rolls on the ground. ν = (φ̇, ṡ, θ̇).
@@ -75,6 +75,8 @@ fn the_ground_contact_row_is_holonomic() {
 #[test]
 fn reduced_dynamics_hold_their_identities() {
     check_reduced(&robot(), 0x1e9);
+    // Rolling and ground contact carry real forces (the wheel's weight among them).
+    assert!(check_against_multipliers(&robot(), 0x1ea) > 1e-2);
 }
 
 /// RK4 on the reduced dynamics, unforced from a leaning, extending start: K + P is conserved and

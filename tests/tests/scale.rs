@@ -11,7 +11,7 @@
 //! the identities exact to 1e-10 relative; finite differences 1e-6.
 
 use wip_runtime::Model;
-use wip_tests::{assert_agrees, check_reduced, structure};
+use wip_tests::{assert_agrees, check_against_multipliers, check_reduced, structure};
 
 include!(concat!(env!("OUT_DIR"), "/chains.rs"));
 
@@ -45,4 +45,5 @@ fn wip_arm_agrees_with_the_reference_and_its_reduced_dynamics_compose() {
     assert_agrees(&model, 20, 901, REFERENCE);
     structure(&model, 20, 2.0, 902).assert_ok("WipArm", EXACT, FD);
     check_reduced(&model, 903);
+    assert!(check_against_multipliers(&model, 904) > 1e-3);
 }

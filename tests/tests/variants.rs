@@ -7,7 +7,7 @@ use wip_models::{AsymmetricWip, DoublePendulumWip, InclineWip, MobileManipulator
 use wip_runtime::nalgebra::{SVector, Vector2, Vector3};
 use wip_runtime::simulate::{Dopri5, Simulation, Termination, UnconstrainedPlant};
 use wip_runtime::{Constrained, ConstrainedPlant, Model};
-use wip_tests::{assert_agrees, check_reduced, structure};
+use wip_tests::{assert_agrees, check_against_multipliers, check_reduced, structure};
 
 const EXACT: f64 = 1e-12;
 const FD: f64 = 1e-6;
@@ -78,6 +78,7 @@ fn asymmetric_wip() {
     assert_agrees(&p, 100, 47, 1e-12);
     structure(&p, 60, 3.0, 48).assert_ok("asymmetric WIP", EXACT, FD);
     check_reduced(&p, 49);
+    assert!(check_against_multipliers(&p, 147) > 1e-3);
     // A lateral centre-of-mass offset couples yaw and pitch (M̄_ωα ≠ 0 upright), which the
     // symmetric model does not have.
     let mb = p.reduced_mass_matrix(&SVector::<f64, 6>::zeros());
@@ -93,6 +94,7 @@ fn mobile_manipulator() {
     assert_agrees(&p, 60, 50, 1e-12);
     structure(&p, 30, 2.0, 51).assert_ok("mobile manipulator", 1e-11, FD);
     check_reduced(&p, 52);
+    assert!(check_against_multipliers(&p, 152) > 1e-3);
     assert_eq!(<MobileManipulator as Constrained<8, 5, 3, 4>>::HOLONOMIC, 1);
     assert_eq!(<MobileManipulator as Constrained<8, 5, 3, 4>>::NONHOLONOMIC, 2);
 }
