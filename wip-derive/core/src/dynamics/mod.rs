@@ -13,6 +13,7 @@ pub mod constraints;
 pub mod coriolis;
 pub mod gravity;
 pub mod inertia;
+pub mod inputs;
 pub mod kinematics;
 pub mod mass_matrix;
 pub mod recursive;
@@ -199,7 +200,7 @@ fn derive_in(
         gravity::potential_energy(&mut sym, &kin, &pseudo_inertias, &gravity_vector);
     let gravity: Vec<Poly> = (0..n).map(|k| sym.diff(&potential_energy, k)).collect();
     let frame_arguments = kin.frame_arguments(&mut sym, n);
-    let input_matrix = constraints::input_matrix(&mut sym, model, &kin)?;
+    let input_matrix = inputs::input_matrix(&mut sym, model, &kin)?;
     let constrained = constraints::derive_constraints(
         &mut sym,
         model,
