@@ -5,7 +5,6 @@
 //! every independent mistake. A value that failed to parse is skipped silently (its error is
 //! already recorded), which keeps one mistake from producing a cascade of messages.
 
-use std::cell::Cell;
 use std::collections::btree_map::{BTreeMap, Entry};
 
 use proc_macro2::Span;
@@ -93,10 +92,17 @@ struct Scope {
     /// `false` when `coordinates(...)` is missing or malformed: then an unknown name is most
     /// likely a coordinate, and reporting each use would only repeat that error.
     report_unknown: bool,
-    /// Set while lowering a constant (mass, centre of mass, inertia, gravity, a radius, an input's
-    /// direction or point): there an unknown name can only be a missing field, never a
-    /// coordinate, and the message must not offer one.
-    constant: Cell<bool>,
+}
+
+/// What an expression being lowered stands for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Value {
+    /// A frame's argument, a constraint row: coordinates may appear.
+    MayDependOnState,
+    /// A mass, centre of mass, inertia, gravity, a radius, an input's direction or point: an
+    /// unknown name there can only be a missing field, never a coordinate, and the message must
+    /// not offer one.
+    Constant,
 }
 
 /// Runs every check; `Some` only when the model could be built completely (the caller still
@@ -224,10 +230,7 @@ fn check_coordinates(cx: &Ctxt, decl: &ModelDecl) -> (Scope, Option<Vec<Ident>>)
     names.insert(PI.0.to_owned(), Name::Pi);
     all.push(PI.0.to_owned());
     let report_unknown = decl.coordinates.is_some();
-    (
-        Scope { names, all, report_unknown, constant: Cell::new(false) },
-        complete.then_some(coordinates),
-    )
+    (Scope { names, all, report_unknown }, complete.then_some(coordinates))
 }
 
 /// A link after name resolution, still in written order.
@@ -813,8 +816,12 @@ impl Scope {
 
     /// Resolves names and checks divisors; reports every unknown name and every bad divisor.
     fn lower(&self, cx: &Ctxt, e: &ast::Expr) -> Option<model::Expr> {
+        self.lower_as(cx, e, Value::MayDependOnState)
+    }
+
+    fn lower_as(&self, cx: &Ctxt, e: &ast::Expr, value: Value) -> Option<model::Expr> {
         use model::Expr as M;
-        let boxed = |e: &ast::Expr| self.lower(cx, e).map(Box::new);
+        let boxed = |e: &ast::Expr| self.lower_as(cx, e, value).map(Box::new);
         match &e.kind {
             ExprKind::Number(value, _) => Some(M::Number(*value)),
             ExprKind::Ident(ident) => match self.resolve(ident) {
@@ -823,12 +830,12 @@ impl Scope {
                 Some(Name::Pi) => Some(M::Pi),
                 None => {
                     if self.report_unknown {
-                        self.report_unknown(cx, ident);
+                        self.report_unknown(cx, ident, value);
                     }
                     None
                 }
             },
-            ExprKind::Paren(a) => self.lower(cx, a),
+            ExprKind::Paren(a) => self.lower_as(cx, a, value),
             ExprKind::Neg(a) => Some(M::Neg(boxed(a)?)),
             ExprKind::Binary(op, a, b) => {
                 let (la, lb) = (boxed(a), boxed(b));
@@ -874,7 +881,7 @@ impl Scope {
             },
             ExprKind::Invalid(_, parts) => {
                 for part in parts {
-                    self.lower(cx, part);
+                    self.lower_as(cx, part, value);
                 }
                 None
             }
@@ -883,16 +890,13 @@ impl Scope {
 
     /// [`Scope::lower`] for a value that must not depend on the state (see `constant`).
     fn lower_constant(&self, cx: &Ctxt, e: &ast::Expr) -> Option<model::Expr> {
-        let outer = self.constant.replace(true);
-        let lowered = self.lower(cx, e);
-        self.constant.set(outer);
-        lowered
+        self.lower_as(cx, e, Value::Constant)
     }
 
     /// An unknown name: the closest known names if any, and always how to declare it, as a
     /// field or (where the state may appear) as a coordinate.
-    fn report_unknown(&self, cx: &Ctxt, ident: &Ident) {
-        let constant = self.constant.get();
+    fn report_unknown(&self, cx: &Ctxt, ident: &Ident, value: Value) {
+        let constant = value == Value::Constant;
         let known: Vec<&str> = self
             .all
             .iter()

@@ -8,8 +8,6 @@
 use quote::ToTokens;
 use syn::{BinOp as SynBinOp, Ident, Lit, UnOp};
 
-use std::cell::Cell;
-
 use super::ast::{BinOp, Expr, ExprKind, Func, MatrixDecl};
 use crate::ctxt::{Ctxt, SpanRange};
 use crate::sym::rational::Rational;
@@ -20,23 +18,27 @@ const SUPPORTED: &str =
 
 const TRIGONOMETRIC: &[&str] = &["sin", "cos", "tan", "sin_cos"];
 
-thread_local! {
-    /// Set while parsing a *state expression* (constraint rows, `null_space`, `velocities`),
-    /// where `sin(..)`, `cos(..)` and `dot(q)` are allowed. A proc macro expands on one thread, so
-    /// this is deterministic; it is reset by [`parse_state_expr`] before it returns.
-    static STATE_EXPRESSION: Cell<bool> = const { Cell::new(false) };
+/// Which expressions an attribute takes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Grammar {
+    /// Parameters, coordinates and arithmetic: masses, lengths, frames' arguments.
+    Parameters,
+    /// Also `sin(a)`, `cos(a)` and `dot(q)`: constraint rows, `null_space`, `velocities`.
+    State,
 }
 
 /// Parses an expression that may also use `sin(a)`, `cos(a)` and `dot(q)`.
 pub fn parse_state_expr(cx: &Ctxt, e: &syn::Expr) -> Expr {
-    let outer = STATE_EXPRESSION.with(|s| s.replace(true));
-    let parsed = parse_expr(cx, e);
-    STATE_EXPRESSION.with(|s| s.set(outer));
-    parsed
+    parse_in(cx, e, Grammar::State)
 }
 
 /// Parses one scalar expression, recording an error for every unsupported part.
 pub fn parse_expr(cx: &Ctxt, e: &syn::Expr) -> Expr {
+    parse_in(cx, e, Grammar::Parameters)
+}
+
+fn parse_in(cx: &Ctxt, e: &syn::Expr, grammar: Grammar) -> Expr {
+    let parse_expr = |cx: &Ctxt, e: &syn::Expr| parse_in(cx, e, grammar);
     let span = SpanRange::of(e);
     let kind = match e {
         // `2`, `0.25`, `1e-3`
@@ -68,11 +70,11 @@ pub fn parse_expr(cx: &Ctxt, e: &syn::Expr) -> Expr {
             }
         }
         // `a + b`, `a - b`, `a * b`, `a / b`
-        syn::Expr::Binary(b) => parse_binary(cx, b),
+        syn::Expr::Binary(b) => parse_binary(cx, b, grammar),
         // `a.powi(n)`; rejects other methods, like `q.sin()`
-        syn::Expr::MethodCall(m) => parse_method_call(cx, m),
+        syn::Expr::MethodCall(m) => parse_method_call(cx, m, grammar),
         // rejects `sin(q)`, `sqrt(m)`, `rot_y(q)`
-        syn::Expr::Call(c) => parse_call(cx, c),
+        syn::Expr::Call(c) => parse_call(cx, c, grammar),
         // rejects `std::f64::consts::PI`, `f64::MAX`
         syn::Expr::Path(p) => {
             let text = path_text(&p.path);
@@ -178,9 +180,9 @@ fn parse_literal(cx: &Ctxt, lit: &Lit) -> ExprKind {
     }
 }
 
-fn parse_binary(cx: &Ctxt, b: &syn::ExprBinary) -> ExprKind {
-    let lhs = parse_expr(cx, &b.left);
-    let rhs = parse_expr(cx, &b.right);
+fn parse_binary(cx: &Ctxt, b: &syn::ExprBinary, grammar: Grammar) -> ExprKind {
+    let lhs = parse_in(cx, &b.left, grammar);
+    let rhs = parse_in(cx, &b.right, grammar);
     let op = match b.op {
         SynBinOp::Add(_) => Some(BinOp::Add),
         SynBinOp::Sub(_) => Some(BinOp::Sub),
@@ -254,8 +256,8 @@ fn powi_suggestion(lhs: &Expr, n: &str) -> String {
     }
 }
 
-fn parse_method_call(cx: &Ctxt, m: &syn::ExprMethodCall) -> ExprKind {
-    let receiver = parse_expr(cx, &m.receiver);
+fn parse_method_call(cx: &Ctxt, m: &syn::ExprMethodCall, grammar: Grammar) -> ExprKind {
+    let receiver = parse_in(cx, &m.receiver, grammar);
     let method = m.method.to_string();
     if m.method == POWI && m.turbofish.is_none() && m.args.len() == 1 {
         let exponent = &m.args[0];
@@ -276,7 +278,7 @@ fn parse_method_call(cx: &Ctxt, m: &syn::ExprMethodCall) -> ExprKind {
             }
         };
     }
-    let args: Vec<Expr> = m.args.iter().map(|a| parse_expr(cx, a)).collect();
+    let args: Vec<Expr> = m.args.iter().map(|a| parse_in(cx, a, grammar)).collect();
     let text = format!("{receiver}.{method}({})", join(&args));
     let message = if TRIGONOMETRIC.contains(&method.as_str()) {
         trigonometric_message(&text)
@@ -299,8 +301,8 @@ fn parse_method_call(cx: &Ctxt, m: &syn::ExprMethodCall) -> ExprKind {
     ExprKind::Invalid(text, parts)
 }
 
-fn parse_call(cx: &Ctxt, c: &syn::ExprCall) -> ExprKind {
-    let args: Vec<Expr> = c.args.iter().map(|a| parse_expr(cx, a)).collect();
+fn parse_call(cx: &Ctxt, c: &syn::ExprCall, grammar: Grammar) -> ExprKind {
+    let args: Vec<Expr> = c.args.iter().map(|a| parse_in(cx, a, grammar)).collect();
     let (name, func) = match &*c.func {
         syn::Expr::Path(p) if p.qself.is_none() => {
             (p.path.segments.last().map(|s| s.ident.to_string()), path_text(&p.path))
@@ -308,7 +310,7 @@ fn parse_call(cx: &Ctxt, c: &syn::ExprCall) -> ExprKind {
         other => (None, other.to_token_stream().to_string()),
     };
     // `sin(a)`, `cos(a)`, `dot(q)` in state expressions
-    if STATE_EXPRESSION.with(Cell::get) && func == name.clone().unwrap_or_default() {
+    if grammar == Grammar::State && func == name.clone().unwrap_or_default() {
         let f = match name.as_deref() {
             Some("sin") => Some(Func::Sin),
             Some("cos") => Some(Func::Cos),
