@@ -20,7 +20,7 @@ pub mod recursive;
 pub mod regressor;
 
 use crate::model::Model;
-use crate::sym::{Poly, Sym};
+use crate::sym::{Limits, Poly, Sym};
 
 /// The expanded Lagrangian forms: O(n³) Christoffel symbols, the best code for short chains
 /// (sin² + cos² = 1 applies across whole entries), out of reach for long ones.
@@ -104,6 +104,12 @@ pub const LAGRANGIAN_MAX_JOINTS: usize = 8;
 /// models come out fully expanded and simplified (sin² + cos² = 1 applies across every product).
 pub const EXPANDED_INLINE_LIMIT: usize = 8;
 
+/// The expanded (Lagrangian) derivation's limits: small quantities inline, no term cap.
+const EXPANDED: Limits = Limits { inline: EXPANDED_INLINE_LIMIT, term_cap: usize::MAX };
+
+/// Every step its own intermediate: the recursions' limits, linear in a chain's length.
+const STEPWISE: Limits = Limits { inline: 1, term_cap: usize::MAX };
+
 /// If the first attempt's mass matrix (upper triangle) has more terms than this, the model is
 /// derived again with every non-trivial intermediate shared (inline limit 1): full expansion of a
 /// long spatial chain grows much faster than its structured form.
@@ -116,21 +122,21 @@ pub const EXPANSION_TERM_BUDGET: usize = 1500;
 /// A constraint problem the user must fix (dependent rows, a bad choice of velocities, a given
 /// S(q) that is not a null space), or an internal error (a broken invariant, a rational overflow).
 pub fn derive(model: &Model) -> Result<Derived, constraints::ConstraintError> {
-    let mut probe = Sym::new();
+    // The probe expands as the Lagrangian derivation would, to measure M's size; joint counting
+    // does not depend on the limits.
+    let mut probe = Sym::with_limits(EXPANDED);
     let joints = probe_joints(&mut probe, model)?;
     if joints > LAGRANGIAN_MAX_JOINTS {
-        let mut sym = Sym::new();
-        sym.inline_limit = 1;
-        return derive_in(model, sym, false);
+        return derive_in(model, Sym::with_limits(STEPWISE), false);
     }
-    probe.inline_limit = EXPANDED_INLINE_LIMIT;
     let n = model.coordinates.len();
     let (pseudo_inertias, kin) = inertias_and_kinematics(&mut probe, model)?;
     let m = mass_matrix::mass_matrix(&mut probe, &kin, &pseudo_inertias, n);
     let size: usize = (0..n).map(|j| (j..n).map(|k| m[j][k].len()).sum::<usize>()).sum();
-    let mut sym = Sym::new();
-    sym.inline_limit = if size > EXPANSION_TERM_BUDGET { 1 } else { EXPANDED_INLINE_LIMIT };
-    derive_with(model, sym)
+    derive_with(
+        model,
+        Sym::with_limits(if size > EXPANSION_TERM_BUDGET { STEPWISE } else { EXPANDED }),
+    )
 }
 
 /// Number of joints: elementary transforms whose argument depends on q.
@@ -211,18 +217,18 @@ fn derive_in(
     )?;
     // Each recursion step is kept as its own intermediates (inline limit 1): that is what makes
     // the recursion linear in the chain's length instead of expanding into the Lagrangian form.
-    let inline_limit = sym.inline_limit;
-    sym.inline_limit = 1;
-    let recursive = recursive::recursive(
-        &mut sym,
-        model,
-        &kin,
-        &frame_arguments,
-        &pseudo_inertias,
-        &gravity_vector,
-        n,
-    );
-    sym.inline_limit = inline_limit;
+    let stepwise = Limits { inline: 1, ..sym.limits() };
+    let recursive = sym.scoped(stepwise, |sym| {
+        recursive::recursive(
+            sym,
+            model,
+            &kin,
+            &frame_arguments,
+            &pseudo_inertias,
+            &gravity_vector,
+            n,
+        )
+    });
     let link_names: Vec<String> = model.links.iter().map(|l| l.name.to_string()).collect();
     // Small models (and every constrained one, which needs the reduced form) get the regressor
     // in the expanded Lagrangian form; the rest, whose expanded Christoffel symbols would be
@@ -236,7 +242,7 @@ fn derive_in(
     // multiplications against the recursion's ~2 000); an unconstrained one takes the recursion.
     let numeric = model.parameters.iter().any(|p| p.folded.is_some());
     let expanded = lagrangian.is_some()
-        && sym.inline_limit > 1
+        && sym.limits().inline > 1
         && (constrained.is_some() || (m_terms <= REGRESSOR_EXPANDED_M_TERMS && !numeric));
     let mut regressor = if expanded {
         regressor::regressor(

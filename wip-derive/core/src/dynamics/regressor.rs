@@ -35,7 +35,7 @@ use super::kinematics::Kinematics;
 use super::{christoffel, gravity, mass_matrix, recursive, FrameArgument, PseudoInertia};
 use crate::model::Model;
 use crate::sym::eval::Env;
-use crate::sym::{Angle, Atom, Mono, Poly, Rational, Sym};
+use crate::sym::{Angle, Atom, Limits, Mono, Poly, Rational, Sym};
 
 /// Names of the ten standard parameters of a link, in order.
 pub const STANDARD: [&str; 10] =
@@ -150,9 +150,7 @@ pub fn regressor(
     // The energy model gives the same regrouping exactly (see [`recursive_regressor`]) and, being
     // derived without shared intermediates, misses none; Y's own elimination is the fallback.
     let known = constrained.is_none().then(|| {
-        let mut esym = Sym::new();
-        esym.inline_limit = usize::MAX;
-        esym.term_cap = ENERGY_TERM_CAP;
+        let mut esym = Sym::with_limits(ENERGY_LIMITS);
         energy_base(&mut esym, sym, model, nl, n)
     });
     let full = linear_form_with(sym, ym, yc, yg, n, 0, n_fields, known.flatten());
@@ -258,18 +256,15 @@ pub fn recursive_regressor(
     let units: Vec<Vec<PseudoInertia>> = (0..j_fields.len())
         .map(|_| (0..10).map(|i| unit_pseudo_inertia(sym, i)).collect())
         .collect();
-    let inline_limit = sym.inline_limit;
-    sym.inline_limit = 1;
-    let columns =
-        recursive::regressor_columns(sym, model, kin, frame_arguments, &units, gravity_vector, n);
-    sym.inline_limit = inline_limit;
+    let stepwise = Limits { inline: 1, ..sym.limits() };
+    let columns = sym.scoped(stepwise, |sym| {
+        recursive::regressor_columns(sym, model, kin, frame_arguments, &units, gravity_vector, n)
+    });
 
     // The energy model, expanded without any shared intermediate: inside one, sin² + cos² = 1
     // could not cancel against the terms outside it, and an energy that does not depend on a
     // joint would still seem to.
-    let mut esym = Sym::new();
-    esym.inline_limit = usize::MAX;
-    esym.term_cap = ENERGY_TERM_CAP;
+    let mut esym = Sym::with_limits(ENERGY_LIMITS);
     let energy =
         if expand_energy { energy_base(&mut esym, sym, model, j_fields.len(), n) } else { None };
     let (base, unidentifiable) = match energy {
@@ -297,6 +292,10 @@ pub fn recursive_regressor(
 
 /// Largest polynomial the expanded energy model may build (see [`Sym::term_cap`]).
 const ENERGY_TERM_CAP: usize = 20_000;
+
+/// The energy model's limits: everything expanded (no shared intermediate), so sin² + cos² = 1
+/// cancels everywhere, and capped at [`ENERGY_TERM_CAP`].
+const ENERGY_LIMITS: Limits = Limits { inline: usize::MAX, term_cap: ENERGY_TERM_CAP };
 
 /// The base parameters (coefficients carried into `sym`) and the zero columns from the links'
 /// energies, derived expanded in `esym`; `None` when they exceed its term cap.
@@ -632,11 +631,10 @@ fn parameter_reciprocal(sym: &mut Sym, p: &Poly) -> Option<Poly> {
 pub fn group(sym: &mut Sym, cols: &[Vec<Poly>]) -> (Vec<BaseParameter>, Vec<usize>) {
     // Fraction-free steps multiply whole columns by sums, which can grow without bound; past a
     // cap they are abandoned for the elimination without them.
-    let (cap, exceeded) = (sym.term_cap, sym.exceeded());
-    sym.term_cap = cap.min(FRACTION_FREE_TERM_CAP);
-    let found = group_with(sym, cols, true);
+    let (outer, exceeded) = (sym.limits(), sym.exceeded());
+    let capped = Limits { term_cap: outer.term_cap.min(FRACTION_FREE_TERM_CAP), ..outer };
+    let found = sym.scoped(capped, |sym| group_with(sym, cols, true));
     let grew = !exceeded && sym.exceeded();
-    sym.term_cap = cap;
     if grew {
         sym.clear_exceeded();
         return group_with(sym, cols, false);

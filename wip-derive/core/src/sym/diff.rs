@@ -140,8 +140,7 @@ mod tests {
 
     #[test]
     fn chain_rule_through_intermediates() {
-        let mut s = Sym::new();
-        s.inline_limit = 1;
+        let mut s = Sym::with_limits(crate::sym::Limits { inline: 1, term_cap: usize::MAX });
         let q = s.coord(0);
         let a = s.param(0);
         let (sn, cs) = s.sin_cos(&q).unwrap();

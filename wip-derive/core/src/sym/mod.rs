@@ -119,14 +119,26 @@ pub struct Sym {
     vars: Vec<VarDef>,
     derivatives: HashMap<(AtomId, usize), Poly>,
     var_index: HashMap<Poly, AtomId>,
-    /// Largest number of terms a shared quantity may have before it becomes a `Var`.
-    pub inline_limit: usize,
-    /// Largest number of terms a sum or product may have; beyond it the result is zero and
-    /// [`Sym::exceeded`] is set, so a derivation that is only worth doing when small can give up
-    /// early instead of growing without bound (unlimited by default).
-    pub term_cap: usize,
+    /// See [`Limits::inline`].
+    inline_limit: usize,
+    /// See [`Limits::term_cap`].
+    term_cap: usize,
     exceeded: bool,
     overflowed: bool,
+}
+
+/// How large expressions may grow: set when a context is made ([`Sym::with_limits`]) or for one
+/// stage ([`Sym::scoped`]), never left changed behind a caller's back.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Limits {
+    /// Largest number of terms a shared quantity may have before it becomes a `Var`: 1 keeps
+    /// every step of a recursion as its own intermediate (code linear in a chain's length),
+    /// `usize::MAX` expands everything (exact cancellation, as the energy model needs).
+    pub inline: usize,
+    /// Largest number of terms a sum or product may have; beyond it the result is zero and
+    /// [`Sym::exceeded`] is set, so a derivation that is only worth doing when small can give up
+    /// early instead of growing without bound.
+    pub term_cap: usize,
 }
 
 impl Default for Sym {
@@ -249,6 +261,30 @@ impl Sym {
             exceeded: false,
             overflowed: false,
         }
+    }
+
+    /// An empty context with `limits`.
+    pub fn with_limits(limits: Limits) -> Sym {
+        let mut s = Sym::new();
+        s.inline_limit = limits.inline;
+        s.term_cap = limits.term_cap;
+        s
+    }
+
+    /// The current limits.
+    pub fn limits(&self) -> Limits {
+        Limits { inline: self.inline_limit, term_cap: self.term_cap }
+    }
+
+    /// Runs `stage` under `limits` and restores the caller's afterwards.
+    pub fn scoped<R>(&mut self, limits: Limits, stage: impl FnOnce(&mut Sym) -> R) -> R {
+        let outer = self.limits();
+        self.inline_limit = limits.inline;
+        self.term_cap = limits.term_cap;
+        let result = stage(self);
+        self.inline_limit = outer.inline;
+        self.term_cap = outer.term_cap;
+        result
     }
 
     /// All atoms, by id.
@@ -769,8 +805,7 @@ mod tests {
 
     #[test]
     fn share_keeps_small_and_names_large() {
-        let mut s = Sym::new();
-        s.inline_limit = 2;
+        let mut s = Sym::with_limits(Limits { inline: 2, term_cap: usize::MAX });
         let a = s.param(0);
         let b = s.param(1);
         let c = s.param(2);
