@@ -240,7 +240,7 @@ impl<'a> Scheduler<'a> {
             let (negative, coeff) = match coeff {
                 Coefficient::Lit(r) if r.abs().is_one() => (r.is_negative(), None),
                 Coefficient::Lit(r) => (r.is_negative(), Some(Operand::Lit(r.abs()))),
-                Coefficient::Slot(neg, i) => (neg, Some(Operand::Const(i))),
+                Coefficient::Slot { negated, slot } => (negated, Some(Operand::Const(slot))),
             };
             let (coeff, factor) = match (coeff, factor) {
                 (None, None) => (Some(Operand::Lit(Rational::ONE)), None),
@@ -311,7 +311,7 @@ impl<'a> Scheduler<'a> {
             }
         }
         let poly = Poly::from_reduced_terms(sym_terms);
-        Coefficient::Slot(negative, self.consts.intern(poly))
+        Coefficient::Slot { negated: negative, slot: self.consts.intern(poly) }
     }
 
     fn mono(&mut self, m: &Mono) -> Operand {
@@ -444,7 +444,13 @@ pub fn count_ops(instrs: &[Instr]) -> OpCount {
     n
 }
 
+/// A term's coefficient in a state-level program: a literal, or a parameter-only value computed
+/// once in the constants program.
 enum Coefficient {
     Lit(Rational),
-    Slot(bool, usize),
+    /// Constant slot `slot`, subtracted when `negated` (slots are interned up to sign).
+    Slot {
+        negated: bool,
+        slot: usize,
+    },
 }

@@ -5,6 +5,8 @@ use core::fmt;
 
 use syn::{Ident, Path};
 
+use crate::model::ElementaryKind;
+
 /// An attribute keyword.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Symbol(pub &'static str);
@@ -105,14 +107,28 @@ pub const INPUT_KEYS: &[Symbol] = &[NAME, TORQUE, FORCE, BODY, REACTION, POINT];
 /// The keys `#[body(...)]` accepts, in the order the messages list them.
 pub const LINK_KEYS: &[Symbol] = &[NAME, PARENT, FRAME, MASS, COM, INERTIA, PSEUDO_INERTIA];
 
-/// The elementary transforms of a `frame = [...]`: keyword, is-rotation, axis (0 = x).
-pub const TRANSFORMS: &[(Symbol, bool, usize)] = &[
-    (Symbol("rot_x"), true, 0),
-    (Symbol("rot_y"), true, 1),
-    (Symbol("rot_z"), true, 2),
-    (Symbol("trans_x"), false, 0),
-    (Symbol("trans_y"), false, 1),
-    (Symbol("trans_z"), false, 2),
+/// One elementary transform keyword of a `frame = [...]`.
+pub struct Transform {
+    /// `rot_y`, `trans_x`, …
+    pub keyword: Symbol,
+    /// A rotation about `axis` or a translation along it.
+    pub kind: ElementaryKind,
+    /// 0 = x, 1 = y, 2 = z.
+    pub axis: usize,
+}
+
+const fn transform(keyword: &'static str, kind: ElementaryKind, axis: usize) -> Transform {
+    Transform { keyword: Symbol(keyword), kind, axis }
+}
+
+/// The elementary transforms of a `frame = [...]`.
+pub const TRANSFORMS: &[Transform] = &[
+    transform("rot_x", ElementaryKind::Rotation, 0),
+    transform("rot_y", ElementaryKind::Rotation, 1),
+    transform("rot_z", ElementaryKind::Rotation, 2),
+    transform("trans_x", ElementaryKind::Translation, 0),
+    transform("trans_y", ElementaryKind::Translation, 1),
+    transform("trans_z", ElementaryKind::Translation, 2),
 ];
 
 impl PartialEq<Symbol> for Ident {

@@ -334,7 +334,7 @@ fn parse_call(cx: &Ctxt, c: &syn::ExprCall, grammar: Grammar) -> ExprKind {
     let name = name.unwrap_or_default();
     let message = if TRIGONOMETRIC.contains(&name.as_str()) {
         trigonometric_message(&text)
-    } else if TRANSFORMS.iter().any(|(t, _, _)| t.0 == name) {
+    } else if TRANSFORMS.iter().any(|t| t.keyword.0 == name) {
         format!("`{text}` is a transform: write it in `frame = [...]`, not inside an expression")
     } else if name == DIAG.0 {
         "`diag(...)` is only allowed as `inertia = diag(i_xx, i_yy, i_zz)`".to_owned()

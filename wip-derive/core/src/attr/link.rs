@@ -132,7 +132,7 @@ pub(super) fn parse_frame(cx: &Ctxt, value: &syn::Expr) -> Option<Vec<Elementary
 /// `dh(a, alpha, d, theta)` or `mdh(a, alpha, d, theta)` (see [`dh`]), as the elementary
 /// transforms it stands for.
 fn parse_factor(cx: &Ctxt, e: &syn::Expr) -> Option<Vec<ElementaryDecl>> {
-    let all = || quoted_list(&TRANSFORMS.iter().map(|(t, _, _)| t.0).collect::<Vec<_>>(), "or");
+    let all = || quoted_list(&TRANSFORMS.iter().map(|t| t.keyword.0).collect::<Vec<_>>(), "or");
     let syn::Expr::Call(call) = e else {
         cx.error_spanned_by(
             e,
@@ -152,8 +152,8 @@ fn parse_factor(cx: &Ctxt, e: &syn::Expr) -> Option<Vec<ElementaryDecl>> {
     if dh::is_row(transform) {
         return dh::parse_row(cx, transform, call);
     }
-    let Some((_, rotation, axis)) = TRANSFORMS.iter().find(|(t, _, _)| transform == t) else {
-        let candidates = TRANSFORMS.iter().map(|(t, _, _)| t.0).chain(dh::ROWS.iter().map(|r| r.0));
+    let Some(elementary) = TRANSFORMS.iter().find(|t| transform == t.keyword) else {
+        let candidates = TRANSFORMS.iter().map(|t| t.keyword.0).chain(dh::ROWS.iter().map(|r| r.0));
         let message = match did_you_mean(&transform.to_string(), candidates) {
             Some(suggestion) => format!("unknown transform `{transform}`{suggestion}"),
             None => format!("unknown transform `{transform}`: expected {}", all()),
@@ -170,12 +170,19 @@ fn parse_factor(cx: &Ctxt, e: &syn::Expr) -> Option<Vec<ElementaryDecl>> {
             call,
             format!(
                 "`{transform}` takes one argument, the {}, like `{transform}(q)`",
-                if *rotation { "angle" } else { "distance" }
+                match elementary.kind {
+                    ElementaryKind::Rotation => "angle",
+                    ElementaryKind::Translation => "distance",
+                }
             ),
         );
         return None;
     }
     let argument = parse_expr(cx, &call.args[0]);
-    let kind = if *rotation { ElementaryKind::Rotation } else { ElementaryKind::Translation };
-    Some(vec![ElementaryDecl { transform: transform.clone(), kind, axis: *axis, argument }])
+    Some(vec![ElementaryDecl {
+        transform: transform.clone(),
+        kind: elementary.kind,
+        axis: elementary.axis,
+        argument,
+    }])
 }

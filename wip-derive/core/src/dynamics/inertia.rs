@@ -1,5 +1,6 @@
 //! The pseudo-inertia J_i = ∫ r rᵀ dm of each link (eq. 3.46).
 
+use crate::dynamics::lower::LowerExpr;
 use crate::model::Inertia;
 use crate::sym::{Poly, Rational, Sym};
 
@@ -16,18 +17,18 @@ pub fn pseudo_inertia(sym: &mut Sym, inertia: &Inertia) -> Option<[[Poly; 4]; 4]
             let mut out: [[Poly; 4]; 4] = Default::default();
             for (a, row) in j.iter().enumerate() {
                 for (b, e) in row.iter().enumerate() {
-                    out[a][b] = sym.from_expr(e)?;
+                    out[a][b] = sym.lower_expr(e)?;
                 }
             }
             Some(out)
         }
         Inertia::Rigid { mass, com, tensor } => {
-            let m = sym.from_expr(mass)?;
-            let c = [sym.from_expr(&com[0])?, sym.from_expr(&com[1])?, sym.from_expr(&com[2])?];
+            let m = sym.lower_expr(mass)?;
+            let c = [sym.lower_expr(&com[0])?, sym.lower_expr(&com[1])?, sym.lower_expr(&com[2])?];
             let mut t: [[Poly; 3]; 3] = Default::default();
             for a in 0..3 {
                 for b in 0..3 {
-                    t[a][b] = sym.from_expr(&tensor[a][b])?;
+                    t[a][b] = sym.lower_expr(&tensor[a][b])?;
                 }
             }
             let trace = {

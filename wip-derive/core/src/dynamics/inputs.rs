@@ -2,6 +2,7 @@
 
 use super::constraints::ConstraintError;
 use super::kinematics::Kinematics;
+use crate::dynamics::lower::LowerExpr;
 use crate::model::Model;
 use crate::sym::{Poly, Sym};
 
@@ -23,13 +24,13 @@ pub fn input_matrix(
         let dir: Vec<Poly> = input
             .vector
             .iter()
-            .map(|e| sym.from_expr(e))
+            .map(|e| sym.lower_expr(e))
             .collect::<Option<_>>()
             .ok_or_else(internal)?;
         let point: Vec<Poly> = input
             .point
             .iter()
-            .map(|e| sym.from_expr(e))
+            .map(|e| sym.lower_expr(e))
             .collect::<Option<_>>()
             .ok_or_else(internal)?;
         let mut col = Vec::with_capacity(n);

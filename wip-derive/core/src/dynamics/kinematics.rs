@@ -9,6 +9,7 @@
 //! not change, because `trace(T X Tᵀ)` over the 3×3 block equals `trace(X)` for a rigid `T`.
 
 use super::FrameArgument;
+use crate::dynamics::lower::LowerExpr;
 use crate::model::{ElementaryKind, Model};
 use crate::sym::{Poly, Sym};
 
@@ -119,7 +120,7 @@ impl Kinematics {
             let mut path = link.parent.map(|p| paths[p].clone()).unwrap_or_default();
             let mut t = link.parent.map(|p| world[p].clone()).unwrap_or_else(Transform::identity);
             for e in &link.frame {
-                let argument = sym.from_expr(&e.argument)?;
+                let argument = sym.lower_expr(&e.argument)?;
                 let transform = elementary_transform(sym, e.kind, e.axis, &argument)?;
                 t = t.compose(sym, &transform);
                 path.push(elementaries.len());

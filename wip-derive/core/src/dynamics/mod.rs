@@ -15,10 +15,12 @@ pub mod gravity;
 pub mod inertia;
 pub mod inputs;
 pub mod kinematics;
+pub mod lower;
 pub mod mass_matrix;
 pub mod recursive;
 pub mod regressor;
 
+use crate::dynamics::lower::LowerExpr;
 use crate::model::Model;
 use crate::sym::{Limits, Poly, Sym};
 
@@ -145,7 +147,7 @@ fn probe_joints(sym: &mut Sym, model: &Model) -> Result<usize, constraints::Cons
     for link in &model.links {
         for e in &link.frame {
             let a = sym
-                .from_expr(&e.argument)
+                .lower_expr(&e.argument)
                 .ok_or_else(|| internal("a frame broke a checked invariant"))?;
             if sym.deps_of(&a).0 != 0 {
                 joints += 1;
@@ -198,9 +200,9 @@ fn derive_in(
         Lagrangian { mass_matrix, christoffel, coriolis_matrix, coriolis_vector }
     });
     let gravity_vector = [
-        sym.from_expr(&model.gravity[0]).ok_or_else(|| internal("gravity broke an invariant"))?,
-        sym.from_expr(&model.gravity[1]).ok_or_else(|| internal("gravity broke an invariant"))?,
-        sym.from_expr(&model.gravity[2]).ok_or_else(|| internal("gravity broke an invariant"))?,
+        sym.lower_expr(&model.gravity[0]).ok_or_else(|| internal("gravity broke an invariant"))?,
+        sym.lower_expr(&model.gravity[1]).ok_or_else(|| internal("gravity broke an invariant"))?,
+        sym.lower_expr(&model.gravity[2]).ok_or_else(|| internal("gravity broke an invariant"))?,
     ];
     let potential_energy =
         gravity::potential_energy(&mut sym, &kin, &pseudo_inertias, &gravity_vector);

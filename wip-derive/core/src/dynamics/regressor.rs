@@ -33,6 +33,7 @@ use std::collections::BTreeMap;
 use super::constraints::{substitute_velocities, ConstrainedDynamics};
 use super::kinematics::Kinematics;
 use super::{christoffel, gravity, mass_matrix, recursive, FrameArgument, PseudoInertia};
+use crate::dynamics::lower::LowerExpr;
 use crate::model::Model;
 use crate::sym::eval::Env;
 use crate::sym::{Angle, Atom, Limits, Mono, Poly, Rational, Sym};
@@ -313,7 +314,7 @@ fn energy_base(
     }
     let mut eg: [Poly; 3] = Default::default();
     for (g, e) in eg.iter_mut().zip(&model.gravity) {
-        *g = esym.from_expr(e)?;
+        *g = esym.lower_expr(e)?;
     }
     let zero: Vec<PseudoInertia> = vec![Default::default(); nl];
     let half = Rational::new(1, 2)?;

@@ -21,7 +21,6 @@
 
 pub mod diff;
 pub mod eval;
-pub mod from_expr;
 pub mod print;
 pub mod rational;
 

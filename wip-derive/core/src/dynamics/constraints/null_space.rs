@@ -9,6 +9,7 @@ use proc_macro2::Span;
 use super::{
     generic_rank, internal, is_parameter_monomial, mat_mul, transpose, ConstraintError, Samples,
 };
+use crate::dynamics::lower::LowerExpr;
 use crate::model::Model;
 use crate::sym::print::Names;
 use crate::sym::{Atom, Poly, Sym};
@@ -75,7 +76,7 @@ pub(super) fn solve(
         Some(user) => {
             let s: Vec<Vec<Poly>> = user
                 .iter()
-                .map(|r| r.iter().map(|e| sym.from_expr(e)).collect::<Option<Vec<_>>>())
+                .map(|r| r.iter().map(|e| sym.lower_expr(e)).collect::<Option<Vec<_>>>())
                 .collect::<Option<Vec<_>>>()
                 .ok_or_else(|| internal("null_space broke an invariant"))?;
             let as_ = mat_mul(sym, rows, &s);
@@ -115,7 +116,7 @@ pub(super) fn solve(
                 let def =
                     v.definition.as_ref().ok_or_else(|| internal("velocity without definition"))?;
                 let p =
-                    sym.from_expr(def).ok_or_else(|| internal("velocity broke an invariant"))?;
+                    sym.lower_expr(def).ok_or_else(|| internal("velocity broke an invariant"))?;
                 let mut row = vec![Poly::zero(); n];
                 for (mono, c) in p.terms() {
                     let vels: Vec<_> = mono

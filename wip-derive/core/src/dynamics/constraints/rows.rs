@@ -6,6 +6,7 @@ use proc_macro2::Span;
 
 use super::{generic_rank, internal, ConstraintError, PositionConstraint, Samples};
 use crate::dynamics::kinematics::Kinematics;
+use crate::dynamics::lower::LowerExpr;
 use crate::model::{ConstraintRow, Model};
 use crate::sym::{Poly, Sym};
 
@@ -42,14 +43,14 @@ pub(super) fn assemble(
             ConstraintRow::Explicit { row, .. } => {
                 let polys = row
                     .iter()
-                    .map(|e| sym.from_expr(e))
+                    .map(|e| sym.lower_expr(e))
                     .collect::<Option<Vec<_>>>()
                     .ok_or_else(|| internal("a constraint row broke a checked invariant"))?;
                 vec![polys]
             }
             ConstraintRow::Holonomic { link, point, other, at, axes, span } => {
                 let mut lower = |p: &[crate::model::Expr; 3]| -> Option<[Poly; 3]> {
-                    let [x, y, z] = p.each_ref().map(|e| sym.from_expr(e));
+                    let [x, y, z] = p.each_ref().map(|e| sym.lower_expr(e));
                     Some([x?, y?, z?])
                 };
                 let (point, at) = lower(point)
@@ -88,8 +89,9 @@ pub(super) fn assemble(
             }
             ConstraintRow::Rolling { link, radius, axle, span } => {
                 check_wheel_spins(sym, model, kin, *link, *axle, *span)?;
-                let radius =
-                    sym.from_expr(radius).ok_or_else(|| internal("a radius broke an invariant"))?;
+                let radius = sym
+                    .lower_expr(radius)
+                    .ok_or_else(|| internal("a radius broke an invariant"))?;
                 let wheel_rows = rolling_rows(sym, kin, *link, &radius, *axle, n)
                     .map_err(|message| ConstraintError { span: *span, message })?;
                 // The vertical row, when kept, is the last: the centre's height is the radius.
