@@ -5,11 +5,34 @@ use super::{generic_rank, is_parameter_monomial, Field, Holonomic, Samples};
 use crate::sym::eval::Env;
 use crate::sym::{Poly, Rational, Sym};
 
+/// Why the bracket search for Δ* stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ClosureStop {
+    /// No bracket of the generators adds a direction.
+    Involutive,
+    /// Δ* is the whole tangent space: every constraint is nonholonomic.
+    SpansEverything,
+    /// This many brackets were computed without settling (the result is a lower bound).
+    BracketBudget(usize),
+}
+
+impl core::fmt::Display for ClosureStop {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            ClosureStop::Involutive => {
+                f.write_str("no bracket adds a direction: the distribution is involutive")
+            }
+            ClosureStop::SpansEverything => f.write_str("Δ* spans the whole configuration space"),
+            ClosureStop::BracketBudget(n) => write!(f, "bracket budget ({n}) reached"),
+        }
+    }
+}
+
 /// Δ*'s generators, its dimension and why the bracket search stopped.
 pub(super) struct Closure {
     pub fields: Vec<Field>,
     pub dimension: usize,
-    pub stop: &'static str,
+    pub stop: ClosureStop,
 }
 
 /// Brackets in the chapter's order, [s1, s2], [s1, s3], [s2, s3], …, kept when they raise the
@@ -35,12 +58,12 @@ pub(super) fn involutive_closure(
     );
     let mut brackets_computed = 0usize;
     const BRACKET_BUDGET: usize = 64;
-    let mut closure_stop = "no bracket adds a direction: the distribution is involutive";
+    let mut closure_stop = ClosureStop::Involutive;
     let mut next = 1;
     'outer: while next < fields.len() && dim < n {
         for i in 0..next {
             if brackets_computed >= BRACKET_BUDGET {
-                closure_stop = "bracket budget (64) reached";
+                closure_stop = ClosureStop::BracketBudget(BRACKET_BUDGET);
                 break 'outer;
             }
             brackets_computed += 1;
@@ -53,7 +76,7 @@ pub(super) fn involutive_closure(
                 let label = format!("s{}", fields.len() + 1);
                 fields.push(Field { label, bracket_of: Some((i, next)), components: b });
                 if dim == n {
-                    closure_stop = "Δ* spans the whole configuration space";
+                    closure_stop = ClosureStop::SpansEverything;
                     break 'outer;
                 }
             }

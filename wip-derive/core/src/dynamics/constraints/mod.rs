@@ -13,6 +13,8 @@
 use proc_macro2::Span;
 
 mod closure;
+
+pub use closure::ClosureStop;
 mod null_space;
 mod reduce;
 mod rows;
@@ -78,7 +80,7 @@ pub struct ConstrainedDynamics {
     /// The holonomic constraints integrated in closed form (may be fewer than `holonomic`).
     pub integrated: Vec<Holonomic>,
     /// Why the closure computation stopped.
-    pub closure_stop: &'static str,
+    pub closure_stop: ClosureStop,
     /// M̄, C̄ and Ḡ expanded, when the Lagrangian closed forms were derived; otherwise the
     /// emitted reduced functions compose the unreduced ones with S and Ṡ numerically.
     pub reduced: Option<ReducedDynamics>,
