@@ -189,6 +189,19 @@ fn urdf_wip_derives_what_the_attribute_model_derives() {
     assert!(UrdfWip::JOINT_LIMITS.iter().all(|l| l.effort == 2.5 && l.lower == f64::NEG_INFINITY));
 }
 
+/// The attribute model `FullWip` (from `models/descriptions/full_wip.rs`) against the runtime's
+/// loader reading `models/urdf/full_wip.urdf`: a path that shares nothing with the generated
+/// code (its own parser, rotation matrices, CRBA/RNEA), so a fault in lowering the attributes'
+/// frames or assembling their pseudo-inertias, which the reference algorithms would inherit
+/// through `frame_arguments`/`pseudo_inertias`, shows here. The base's constant height is left
+/// out: it shifts P by a constant and nothing else.
+#[test]
+fn the_attribute_full_wip_agrees_with_the_loader_on_its_urdf() {
+    use ElementaryKind::{Rotation, Translation};
+    let base = [(Translation, 0, "x"), (Translation, 1, "y"), (Rotation, 2, "theta")];
+    agrees_with_loader(&full_wip(), &loader("../models/urdf/full_wip.urdf", &base), 0x0f0);
+}
+
 /// The UR5 with the forearm's mass a field: the rest of the file's numbers stay folded.
 #[derive(Model, Clone, Copy, Debug)]
 #[model(urdf = "data/urdf/ur5_robot.urdf")]
