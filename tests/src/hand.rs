@@ -1,7 +1,7 @@
 //! Hand-written closed forms of the planar WIP and the two-link arm, written as a careful engineer
 //! would for a control loop: every parameter-only product is computed once in `new`, each sine and
 //! cosine once per call, nothing is allocated. They are the baselines the benchmarks divide the
-//! generated code's time by (`tests/benches/dynamics.rs`); `tests/tests/hand_baselines.rs` checks
+//! generated code's time by (`tests/benches/dynamics.rs`); `tests/tests/suite/hand_baselines.rs` checks
 //! that they equal the generated code.
 //!
 //! Arguments: `q` (rad or m) and `q̇` (rad/s or m/s), dimension 2. Results: M (kg, kg·m, kg·m²),

@@ -36,7 +36,7 @@ fn param(sym: &mut Sym, model: &wip_derive_core::model::Model, name: &str) -> Po
 
 #[test]
 fn mobile_platform_matches_chapter_eqs_3_5_3_8_3_10_3_11_3_14() {
-    let (model, mut d) = derive_source(include_str!("../../models/src/mobile_platform.rs"));
+    let (model, mut d) = derive_source(include_str!("../../../models/src/mobile_platform.rs"));
     let c = d.constrained.take().expect("constrained");
     let sym = &mut d.sym;
     let (r, dd) = (param(sym, &model, "r"), param(sym, &model, "d"));

@@ -1,0 +1,22 @@
+//! The integration tests of the generated dynamics, one module per subject, built as one test
+//! binary: every module links the same `wip-models` and instantiates the same generic runtime
+//! code, so one binary compiles and links that once instead of sixteen times. The snapshot
+//! (`snapshots.rs`) and compile-fail (`ui.rs`) suites stay binaries of their own: insta names
+//! snapshot files by module path, and trybuild builds its own crates.
+
+mod closed_forms;
+mod constraints;
+mod four_bar;
+mod hand_baselines;
+mod hygiene;
+mod inputs;
+mod legged_wheel;
+mod puma560;
+mod random_trees;
+mod reference;
+mod regressor;
+mod scale;
+mod structure;
+mod three_link_arm;
+mod urdf;
+mod variants;
