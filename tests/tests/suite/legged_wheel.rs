@@ -79,7 +79,7 @@ fn reduced_dynamics_hold_their_identities() {
     assert!(check_against_multipliers(&robot(), 0x1ea) > 1e-2);
 }
 
-/// RK4 on the reduced dynamics, unforced from a leaning, extending start: K + P is conserved and
+/// RK4 on the reduced dynamics for 10 s, unforced from a leaning, extending start: K + P is conserved and
 /// the wheel's contact point (from the reference kinematics, independent of S) stays on the
 /// ground without slipping.
 #[test]
@@ -94,9 +94,10 @@ fn an_unforced_run_keeps_contact_and_energy() {
     };
     let e0 = energy(&q, &nu);
     let mut ws = ReferenceWorkspace::<f64, 5>::new::<LeggedWheel>();
-    let dt = 5e-4;
+    // 10 s at 1 ms: the ground contact is kept by q̇ = S ν alone (no drift control here).
+    let dt = 1e-3;
     let mut worst_height = 0.0f64;
-    for _ in 0..1000 {
+    for _ in 0..10_000 {
         reduced_rk4_step(&p, (&mut q, &mut nu), &SVector::<f64, 1>::zeros(), dt);
         reference::forward_kinematics(&p, &mut ws, &q);
         let centre = ws.link_transform(2).fixed_view::<3, 1>(0, 3).into_owned();
