@@ -194,7 +194,8 @@ pub trait Constrained<const N: usize, const NV: usize, const NC: usize, const NU
         }
         if let Some(expression) = Self::NULL_SPACE_SINGULAR {
             let determinant = self.null_space_determinant(q);
-            if !(determinant.abs() > tolerance) {
+            // NaN (a non-finite parameter) counts as singular too.
+            if determinant.is_nan() || determinant.abs() <= tolerance {
                 return Err(Error::SingularNullSpace { determinant, expression });
             }
         }
