@@ -6,8 +6,8 @@ use wip_models::FullWip;
 use wip_runtime::control::lqr_subset;
 use wip_runtime::linearize::linearize;
 use wip_runtime::nalgebra::{Matrix2, Matrix4, SMatrix, SVector, Vector3, Vector4, Vector6};
+use wip_runtime::simulate::ConstrainedPlant;
 use wip_runtime::simulate::{Dopri5, Simulation, Termination};
-use wip_runtime::ConstrainedPlant;
 
 #[test]
 fn lqr_tracks_forward_velocity_and_yaw_rate_commands() {

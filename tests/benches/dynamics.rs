@@ -58,11 +58,11 @@ const CRBA: &str = "crba";
 const RNEA: &str = "rnea";
 
 const HAND_REDUCED_MASS: &str = "hand_reduced_mass_matrix";
-const HAND_REDUCED_NONLINEAR: &str = "hand_reduced_coriolis_gravity";
+const HAND_REDUCED_NONLINEAR: &str = "hand_reduced_nonlinear_effects";
 const RK4_10S: &str = "rk4_10s_1khz";
 
 const MASS_MATRIX: &str = "mass_matrix";
-const NONLINEAR: &str = "coriolis_plus_gravity";
+const NONLINEAR: &str = "nonlinear_effects";
 const CORIOLIS_MATRIX: &str = "coriolis_matrix";
 const CHRISTOFFEL: &str = "christoffel";
 
@@ -132,7 +132,7 @@ fn bench_model<M: Model<N>, const N: usize>(
     per_call(&mut g, PREPARED_GRAVITY, states, |(q, _)| black_box(&prepared).gravity(q));
     hand_nonlinear(&mut g, states);
     per_call(&mut g, RNEA, states, |(q, qd)| {
-        reference::coriolis_plus_gravity(black_box(model), black_box(&mut ws), q, qd)
+        reference::nonlinear_effects(black_box(model), black_box(&mut ws), q, qd)
     });
     g.finish();
 
@@ -190,15 +190,15 @@ fn benches(c: &mut Criterion) {
 /// The full WIP's reduced dynamics M̄(q) and C̄ν + Ḡ (what the simulator evaluates), and a 1 s
 /// unforced run of the simulator (Dopri5 at rtol = atol = 1e-9) from a small tilt.
 fn bench_reduced(c: &mut Criterion, full: &wip_models::FullWip) {
-    use wip_runtime::simulate::{Dopri5, Rk4, Simulation};
-    use wip_runtime::{Constrained, ConstrainedPlant};
+    use wip_runtime::simulate::{ConstrainedPlant, Dopri5, Rk4, Simulation};
+    use wip_runtime::Constrained;
     let k = full.constants::<f64>();
     let states: States<6> = draw(6);
     let mut g = c.benchmark_group("full_wip.reduced");
     per_call(&mut g, "reduced_mass_matrix", &states, |(q, _)| {
         <wip_models::FullWip as Constrained<6, 3, 3, 4>>::reduced_mass_matrix_with(black_box(&k), q)
     });
-    per_call(&mut g, "reduced_coriolis_gravity", &states, |(q, qd)| {
+    per_call(&mut g, "reduced_nonlinear_effects", &states, |(q, qd)| {
         let nu = qd.fixed_rows::<3>(0).into_owned();
         <wip_models::FullWip as Constrained<6, 3, 3, 4>>::reduced_nonlinear_effects_with(
             black_box(&k),
@@ -364,7 +364,7 @@ fn print_table(since: SystemTime) {
     let t = |id: &str| median_ns(&dir, group, id, since);
     for (label, generated, hand) in [
         ("M̄", t("reduced_mass_matrix"), t(HAND_REDUCED_MASS)),
-        ("C̄ν + Ḡ", t("reduced_coriolis_gravity"), t(HAND_REDUCED_NONLINEAR)),
+        ("C̄ν + Ḡ", t("reduced_nonlinear_effects"), t(HAND_REDUCED_NONLINEAR)),
     ] {
         println!(
             "{label:<8} generated {:>7}  hand {:>7}  generated/hand {:>7}",

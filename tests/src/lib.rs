@@ -143,8 +143,8 @@ pub fn structure<M: Model<N>, const N: usize>(
         let c_from =
             SMatrix::<f64, N, N>::from_fn(|k, j| (0..N).map(|i| ch[i][j][k] * qd[i]).sum());
         s.christoffel_consistency = s.christoffel_consistency.max(rel_err(&c_from, &c));
-        let nle_ref = reference::coriolis_plus_gravity(model, &mut ws, &q, &qd);
-        let g_ref = reference::gravity_torque(model, &mut ws, &q);
+        let nle_ref = reference::nonlinear_effects(model, &mut ws, &q, &qd);
+        let g_ref = reference::gravity(model, &mut ws, &q);
         let dp = rel_err(&prepared.mass_matrix(&q), &m_ref)
             .max(rel_err(&(prepared.coriolis_vector(&q, &qd) + prepared.gravity(&q)), &nle_ref))
             .max(rel_err(&prepared.nonlinear_effects(&q, &qd), &nle_ref))
@@ -198,9 +198,9 @@ pub fn compare_with_reference<M: Model<N>, const N: usize>(
         worst[0] = worst[0].max(rel_err(&m, &reference::mass_matrix(model, &mut ws, &q)));
         let nle = model.coriolis_vector(&q, &qd) + model.gravity(&q);
         worst[1] =
-            worst[1].max(rel_err(&nle, &reference::coriolis_plus_gravity(model, &mut ws, &q, &qd)));
-        worst[2] = worst[2]
-            .max(rel_err(&model.gravity(&q), &reference::gravity_torque(model, &mut ws, &q)));
+            worst[1].max(rel_err(&nle, &reference::nonlinear_effects(model, &mut ws, &q, &qd)));
+        worst[2] =
+            worst[2].max(rel_err(&model.gravity(&q), &reference::gravity(model, &mut ws, &q)));
         let tau = m * qdd + nle;
         worst[3] = worst[3]
             .max(rel_err(&tau, &reference::inverse_dynamics(model, &mut ws, &q, &qd, &qdd)));
@@ -211,7 +211,7 @@ pub fn compare_with_reference<M: Model<N>, const N: usize>(
         // The one-call form, whichever derivation the macro emitted for it.
         let combined = model.nonlinear_effects(&q, &qd);
         worst[5] = worst[5]
-            .max(rel_err(&combined, &reference::coriolis_plus_gravity(model, &mut ws, &q, &qd)));
+            .max(rel_err(&combined, &reference::nonlinear_effects(model, &mut ws, &q, &qd)));
         let qdd_ref = reference::try_forward_dynamics(model, &mut ws, &q, &qd, &tau)
             .expect("M is positive definite at every sample");
         let qdd_gen = model.try_forward_dynamics(&q, &qd, &tau).expect("finite forward dynamics");

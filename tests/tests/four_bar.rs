@@ -2,8 +2,8 @@
 //! of three revolute joints, the coupler's end held to the rocker's in x and z.
 
 use wip_runtime::nalgebra::{Matrix2, SVector, Vector2};
-use wip_runtime::simulate::{Rk4, Simulation, Termination};
-use wip_runtime::{project_positions, Constrained, ConstrainedPlant, Error, Model};
+use wip_runtime::simulate::{ConstrainedPlant, Rk4, Simulation, Termination};
+use wip_runtime::{project_positions, Constrained, Error, Model};
 use wip_tests::{check_against_multipliers, check_reduced, reduced_rk4_step};
 
 /// Ground pivots at the origin and at (d, 0, 0); links of lengths a (crank), b (coupler), c

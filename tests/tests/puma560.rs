@@ -284,8 +284,8 @@ fn against_reference(
 ) -> f64 {
     let m = rel_err(&p.mass_matrix(q), &reference::mass_matrix(p, ws, q));
     let nle = p.coriolis_vector(q, qd) + p.gravity(q);
-    let bias = rel_err(&nle, &reference::coriolis_plus_gravity(p, ws, q, qd));
-    let g = rel_err(&p.gravity(q), &reference::gravity_torque(p, ws, q));
+    let bias = rel_err(&nle, &reference::nonlinear_effects(p, ws, q, qd));
+    let g = rel_err(&p.gravity(q), &reference::gravity(p, ws, q));
     m.max(bias).max(g)
 }
 

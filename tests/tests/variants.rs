@@ -5,8 +5,10 @@
 
 use wip_models::{AsymmetricWip, DoublePendulumWip, InclineWip, MobileManipulator, TelescopingWip};
 use wip_runtime::nalgebra::{SVector, Vector2, Vector3};
-use wip_runtime::simulate::{Dopri5, Simulation, Termination, UnconstrainedPlant};
-use wip_runtime::{Constrained, ConstrainedPlant, Model};
+use wip_runtime::simulate::{
+    ConstrainedPlant, Dopri5, Simulation, Termination, UnconstrainedPlant,
+};
+use wip_runtime::{Constrained, Model};
 use wip_tests::{assert_agrees, check_against_multipliers, check_reduced, structure};
 
 const EXACT: f64 = 1e-12;

@@ -4,8 +4,6 @@
 #![warn(missing_docs)]
 
 mod constrained;
-#[cfg(feature = "std")]
-mod constrained_plant;
 pub mod control;
 mod error;
 #[cfg(feature = "std")]
@@ -21,8 +19,6 @@ pub mod spatial;
 pub mod urdf;
 
 pub use constrained::{project_positions, Actuated, Constrained};
-#[cfg(feature = "std")]
-pub use constrained_plant::ConstrainedPlant;
 pub use error::{Error, InertiaDefect};
 pub use model::{
     Elementary, ElementaryKind, FrameArgument, JointLimit, LinkSpec, Model, Parameters, Prepared,
@@ -32,6 +28,10 @@ pub use model::{
 pub use physical::check_physical;
 pub use physical::{check_pseudo_inertia, PHYSICAL_TOLERANCE};
 pub use regressor::{ReducedRegressor, Regressor};
+/// Also here, where it lived before the plants were gathered in [`simulate`], so that
+/// `use wip_runtime::ConstrainedPlant` keeps compiling.
+#[cfg(feature = "std")]
+pub use simulate::ConstrainedPlant;
 pub use wip_derive::Model;
 
 /// The workspace's README, so that its example (section "Example") is compiled and run by

@@ -190,8 +190,8 @@ impl<T: Scalar, const N: usize> ReferenceWorkspace<T, N> {
     }
 
     /// `τ_e = S_eᵀ f_e` (N·m or N) of every elementary joint, in the order of [`Model::LINKS`]
-    /// and their frames, from the last RNEA call ([`inverse_dynamics`], [`coriolis_plus_gravity`],
-    /// [`gravity_torque`], [`try_forward_dynamics`]).
+    /// and their frames, from the last RNEA call ([`inverse_dynamics`], [`nonlinear_effects`],
+    /// [`gravity`], [`try_forward_dynamics`]).
     pub fn elementary_forces(&self) -> &[T] {
         &self.elementary_forces
     }
@@ -343,12 +343,13 @@ pub fn inverse_dynamics<M: Model<N>, T: Scalar, const N: usize>(
     ws.newton_euler(qd, Some(qdd), gravity_acceleration(model))
 }
 
-/// `C(q, q̇) q̇ + G(q)`, the bias force: [`inverse_dynamics`] with `q̈ = 0` (Featherstone §5.3).
+/// The nonlinear effects `C(q, q̇) q̇ + G(q)` (the bias force), the reference for
+/// [`Model::nonlinear_effects`]: [`inverse_dynamics`] with `q̈ = 0` (Featherstone §5.3).
 /// Dimensions and units as there.
 ///
 /// # Panics
 /// If `ws` was built for another model type.
-pub fn coriolis_plus_gravity<M: Model<N>, T: Scalar, const N: usize>(
+pub fn nonlinear_effects<M: Model<N>, T: Scalar, const N: usize>(
     model: &M,
     ws: &mut ReferenceWorkspace<T, N>,
     q: &SVector<T, N>,
@@ -358,11 +359,12 @@ pub fn coriolis_plus_gravity<M: Model<N>, T: Scalar, const N: usize>(
     ws.newton_euler(qd, None, gravity_acceleration(model))
 }
 
-/// `G(q) = ∂P/∂q`: [`inverse_dynamics`] with `q̇ = q̈ = 0`. `q` (N, rad or m); returns N·m or N.
+/// Generalized gravity `G(q) = ∂P/∂q`, the reference for [`Model::gravity`]:
+/// [`inverse_dynamics`] with `q̇ = q̈ = 0`. `q` (N, rad or m); returns N·m or N.
 ///
 /// # Panics
 /// If `ws` was built for another model type.
-pub fn gravity_torque<M: Model<N>, T: Scalar, const N: usize>(
+pub fn gravity<M: Model<N>, T: Scalar, const N: usize>(
     model: &M,
     ws: &mut ReferenceWorkspace<T, N>,
     q: &SVector<T, N>,
@@ -490,7 +492,7 @@ pub fn potential_energy<M: Model<N>, T: Scalar, const N: usize>(
 }
 
 /// Forward dynamics `q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇ − G(q))` with `M` from [`mass_matrix`] (CRBA),
-/// the bias from [`coriolis_plus_gravity`] (RNEA) and a Cholesky solve (Featherstone ch. 6).
+/// the bias from [`nonlinear_effects`] (RNEA) and a Cholesky solve (Featherstone ch. 6).
 /// `q` (N, rad or m), `q̇` (N, per s), `τ` (N, N·m or N); returns `q̈` (N, per s²).
 ///
 /// # Errors
@@ -513,7 +515,29 @@ pub fn try_forward_dynamics<M: Model<N>, T: Scalar, const N: usize>(
         }
     }
     let m = mass_matrix(model, ws, q);
-    let bias = coriolis_plus_gravity(model, ws, q, qd);
+    let bias = nonlinear_effects(model, ws, q, qd);
     let cholesky = Cholesky::new(m).ok_or(Error::SingularMassMatrix)?;
     Ok(cholesky.solve(&(tau - bias)))
+}
+
+/// The former name of [`nonlinear_effects`], from before the reference took the names of
+/// [`Model`].
+#[deprecated(since = "0.1.0", note = "renamed to `nonlinear_effects`, as in `Model`")]
+pub fn coriolis_plus_gravity<M: Model<N>, T: Scalar, const N: usize>(
+    model: &M,
+    ws: &mut ReferenceWorkspace<T, N>,
+    q: &SVector<T, N>,
+    qd: &SVector<T, N>,
+) -> SVector<T, N> {
+    nonlinear_effects(model, ws, q, qd)
+}
+
+/// The former name of [`gravity`], from before the reference took the names of [`Model`].
+#[deprecated(since = "0.1.0", note = "renamed to `gravity`, as in `Model`")]
+pub fn gravity_torque<M: Model<N>, T: Scalar, const N: usize>(
+    model: &M,
+    ws: &mut ReferenceWorkspace<T, N>,
+    q: &SVector<T, N>,
+) -> SVector<T, N> {
+    gravity(model, ws, q)
 }

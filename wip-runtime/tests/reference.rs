@@ -17,8 +17,8 @@ use std::fmt::Write as _;
 
 use nalgebra::{Matrix3, Matrix4, Rotation3, SMatrix, SVector, Unit, Vector3, Vector4};
 use wip_runtime::reference::{
-    coriolis_plus_gravity, forward_kinematics, gravity_torque, inverse_dynamics, kinetic_energy,
-    mass_matrix, potential_energy, try_forward_dynamics, ReferenceWorkspace,
+    self, forward_kinematics, inverse_dynamics, kinetic_energy, mass_matrix, potential_energy,
+    try_forward_dynamics, ReferenceWorkspace,
 };
 use wip_runtime::{
     check_physical, check_pseudo_inertia, Elementary, ElementaryKind, Error, FrameArgument,
@@ -260,7 +260,7 @@ fn lagrangian<M: Model<N>, const N: usize>(model: &M, q: &SVector<f64, N>) -> La
     Lagrangian { poses, mass_matrix, potential }
 }
 
-/// Checks `mass_matrix`, `inverse_dynamics`, `coriolis_plus_gravity`, `gravity_torque` and both
+/// Checks `mass_matrix`, `inverse_dynamics`, `nonlinear_effects`, `gravity` and both
 /// energies of the reference against the model's hand-written closed forms at one sample, and
 /// `M` symmetric positive definite.
 fn check_against_closed_forms<M: Model<N>, const N: usize>(
@@ -283,8 +283,13 @@ fn check_against_closed_forms<M: Model<N>, const N: usize>(
         &(m * qdd + c + g),
         CLOSED_FORM,
     );
-    assert_close("RNEA C q̇ + G", &coriolis_plus_gravity(model, ws, q, qd), &(c + g), CLOSED_FORM);
-    assert_close("RNEA G", &gravity_torque(model, ws, q), &g, CLOSED_FORM);
+    assert_close(
+        "RNEA C q̇ + G",
+        &reference::nonlinear_effects(model, ws, q, qd),
+        &(c + g),
+        CLOSED_FORM,
+    );
+    assert_close("RNEA G", &reference::gravity(model, ws, q), &g, CLOSED_FORM);
     // The closed-form C matrix and Christoffel symbols against the closed-form C q̇: a check of
     // the hand derivation itself, so that the other comparisons rest on consistent formulas.
     assert_close("closed-form C(q, q̇) q̇", &(model.coriolis_matrix(q, qd) * qd), &c, CLOSED_FORM);
@@ -1204,7 +1209,7 @@ fn body3_mass_matrix_and_energy() {
         );
         assert_close(
             "RNEA G",
-            &gravity_torque(&model, &mut ws, &q),
+            &reference::gravity(&model, &mut ws, &q),
             &model.gravity(&q),
             CLOSED_FORM,
         );
@@ -1222,7 +1227,7 @@ fn body3_bias_matches_lagrangian_differences() {
         let coriolis = coriolis_by_differences(|q| model.mass_matrix(q), &q, &qd);
         let gravity = gravity_by_differences(|q| model.potential_energy(q), &q);
         assert_close("G vs ∂P/∂q", &gravity, &model.gravity(&q), FINITE_DIFFERENCE);
-        let bias = coriolis_plus_gravity(&model, &mut ws, &q, &qd);
+        let bias = reference::nonlinear_effects(&model, &mut ws, &q, &qd);
         assert_close(
             "RNEA C q̇ + G vs differences",
             &bias,
@@ -1256,13 +1261,13 @@ fn chain_matches_trace_formula_and_differences() {
         let gravity = gravity_by_differences(|q| lagrangian_potential(&model, q), &q);
         assert_close(
             "RNEA G vs ∂P/∂q",
-            &gravity_torque(&model, &mut ws, &q),
+            &reference::gravity(&model, &mut ws, &q),
             &gravity,
             FINITE_DIFFERENCE,
         );
         assert_close(
             "RNEA C q̇ + G",
-            &coriolis_plus_gravity(&model, &mut ws, &q, &qd),
+            &reference::nonlinear_effects(&model, &mut ws, &q, &qd),
             &(coriolis + gravity),
             FINITE_DIFFERENCE,
         );
@@ -1370,8 +1375,8 @@ fn hot_paths_do_not_allocate() {
     );
     let before = allocations();
     let _ = inverse_dynamics(&model, &mut ws, &q, &qd, &qdd);
-    let _ = coriolis_plus_gravity(&model, &mut ws, &q, &qd);
-    let _ = gravity_torque(&model, &mut ws, &q);
+    let _ = reference::nonlinear_effects(&model, &mut ws, &q, &qd);
+    let _ = reference::gravity(&model, &mut ws, &q);
     let _ = mass_matrix(&model, &mut ws, &q);
     let _ = kinetic_energy(&model, &mut ws, &q, &qd);
     let _ = potential_energy(&model, &mut ws, &q);
@@ -1487,7 +1492,7 @@ fn workspace_of_another_model_panics() {
     let mut ws = ReferenceWorkspace::<f64, 1>::new::<Pendulum>();
     let spiral =
         Spiral { mass: 1.0, r0: 1.0, kappa: 0.0, inertia: Matrix3::identity(), gravity: 9.81 };
-    let _ = gravity_torque(&spiral, &mut ws, &SVector::zeros());
+    let _ = reference::gravity(&spiral, &mut ws, &SVector::zeros());
 }
 
 // ---------------------------------------------------------------------------------------------

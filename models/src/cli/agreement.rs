@@ -2,7 +2,7 @@
 //! `wip_runtime::reference` (CRBA for M, RNEA for C q̇ + G), on seeded random states.
 
 use wip_runtime::nalgebra::SVector;
-use wip_runtime::reference::{coriolis_plus_gravity, mass_matrix, ReferenceWorkspace};
+use wip_runtime::reference::{self, ReferenceWorkspace};
 use wip_runtime::{Constrained, Model};
 
 /// Relative tolerance below which generated and reference agree: rounding of a few hundred
@@ -79,10 +79,10 @@ pub fn agreement<M: Model<N> + Default, const N: usize>(samples: usize) -> Agree
             rng.uniform(-std::f64::consts::PI, std::f64::consts::PI)
         });
         let qd = SVector::<f64, N>::from_fn(|_, _| rng.uniform(-2.0, 2.0));
-        let m_ref = mass_matrix(&model, &mut ws, &q);
+        let m_ref = reference::mass_matrix(&model, &mut ws, &q);
         let m_gen = model.mass_matrix(&q);
         result.mass_matrix = result.mass_matrix.max(relative((m_gen - m_ref).amax(), m_ref.amax()));
-        let b_ref = coriolis_plus_gravity(&model, &mut ws, &q, &qd);
+        let b_ref = reference::nonlinear_effects(&model, &mut ws, &q, &qd);
         let b_gen = model.coriolis_vector(&q, &qd) + model.gravity(&q);
         // Scaled by the size of the velocity terms too: where C q̇ + G vanishes (a flat
         // platform at rest in some direction) the reference's rounding is not a relative error.

@@ -5,8 +5,8 @@
 use std::fmt::Write as _;
 
 use wip_runtime::nalgebra::{SVector, Vector3, Vector6};
-use wip_runtime::simulate::{Dopri5, Simulation, Termination};
-use wip_runtime::{Constrained, ConstrainedPlant};
+use wip_runtime::simulate::{ConstrainedPlant, Dopri5, Simulation, Termination};
+use wip_runtime::Constrained;
 
 use super::agreement::Agreement;
 use super::error::CliError;

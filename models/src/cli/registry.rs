@@ -11,9 +11,9 @@ use std::f64::consts::{FRAC_PI_2, PI};
 
 use wip_runtime::nalgebra::{Matrix1, Matrix1x2, SMatrix, SVector, Vector2};
 use wip_runtime::simulate::{
-    DerivedInput, Forces, IntegratorStats, Plant, Termination, UnconstrainedPlant,
+    ConstrainedPlant, DerivedInput, Forces, IntegratorStats, Plant, Termination, UnconstrainedPlant,
 };
-use wip_runtime::{Actuated, Constrained, ConstrainedPlant, Model, Parameters};
+use wip_runtime::{Actuated, Constrained, Model, Parameters};
 
 use super::agreement::{agreement, constrained_agreement, Agreement};
 use super::error::CliError;

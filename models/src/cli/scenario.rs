@@ -8,12 +8,10 @@ use wip_runtime::control::{lqr, lqr_subset, Controller, Lqr, Pd, Saturated, Setp
 use wip_runtime::linearize::{linearize, Linearization};
 use wip_runtime::nalgebra::{DMatrix, SMatrix, SVector};
 use wip_runtime::simulate::{
-    stack_state, DerivedInput, Dopri5, Forces, ImplicitMidpoint, Plant, Pulse, Rk4, Run,
-    Simulation, Termination, UnconstrainedPlant,
+    stack_state, ConstrainedPlant, DerivedInput, Dopri5, Forces, ImplicitMidpoint, Plant, Pulse,
+    Rk4, Run, Simulation, Termination, UnconstrainedPlant,
 };
-use wip_runtime::{
-    Actuated, Constrained, ConstrainedPlant, ElementaryKind, Error, FrameArgument, Model,
-};
+use wip_runtime::{Actuated, Constrained, ElementaryKind, Error, FrameArgument, Model};
 
 use super::error::CliError;
 use super::output::Trajectory;

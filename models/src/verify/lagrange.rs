@@ -137,7 +137,7 @@ fn evaluate<M: Model<N>, const N: usize>(model: &M, count: usize, seed: u64) -> 
         w.p_corrected = w.p_corrected.max((dp_gen + dp_ch).abs() / scale_p);
         // 3.42 / 3.59 against the RNEA, and 3.39 (the inertial part).
         let tau_ref = reference::inverse_dynamics(model, &mut ws, &q, &qd, &qdd);
-        let g_ref = reference::gravity_torque(model, &mut ws, &q);
+        let g_ref = reference::gravity(model, &mut ws, &q);
         let tau_gen = m_gen * qdd + model.nonlinear_effects(&q, &qd);
         w.lagrange = w.lagrange.max(rel_all(&tau_gen, &tau_ref));
         w.inertial = w

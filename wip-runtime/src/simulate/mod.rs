@@ -1,6 +1,8 @@
-//! Simulation: the [`Plant`] abstraction (unconstrained models now, reduced constrained models
-//! through the same trait), closed-loop systems with controllers and disturbances, fixed-step
-//! [`Rk4`], adaptive [`Dopri5`] and symplectic [`ImplicitMidpoint`] integrators, and (with `std`)
+//! Simulation: the [`Plant`] abstraction and its two plants, [`UnconstrainedPlant`] (a
+//! [`Model`](crate::Model) with an input map, state (q, q̇)) and, with `std`, [`ConstrainedPlant`]
+//! (the reduced dynamics of a [`Constrained`](crate::Constrained) model, state (q, ν)),
+//! closed-loop systems with controllers and disturbances, fixed-step [`Rk4`], adaptive [`Dopri5`]
+//! and symplectic [`ImplicitMidpoint`] integrators, and (with `std`)
 //! the recording [`Simulation`] driver, energy checks and the parallel [`run_batch`].
 //!
 //! All state is fixed-size nalgebra vectors: `q` (dimension `NQ`), `ν` (`NV`), `u` (`NU`). The
@@ -38,6 +40,8 @@ mod system;
 #[cfg(feature = "std")]
 mod batch;
 #[cfg(feature = "std")]
+mod constrained_plant;
+#[cfg(feature = "std")]
 mod driver;
 
 use nalgebra::SVector;
@@ -53,6 +57,8 @@ pub use system::{CanonicalSystem, ClosedLoop, OdeSystem};
 
 #[cfg(feature = "std")]
 pub use batch::{run_batch, run_batch_with_threads};
+#[cfg(feature = "std")]
+pub use constrained_plant::ConstrainedPlant;
 #[cfg(feature = "std")]
 pub use driver::{Channels, Run, Sample, Simulation, StopCondition, Termination};
 

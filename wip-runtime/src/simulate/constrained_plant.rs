@@ -1,11 +1,12 @@
-//! The simulation plant of a constrained model: its reduced dynamics in (q, ν).
+//! The simulation plant of a constrained model: its reduced dynamics in (q, ν), next to
+//! [`super::UnconstrainedPlant`]'s full dynamics in (q, q̇).
 
 use core::marker::PhantomData;
 
 use nalgebra::SVector;
 
+use super::{check_finite, DriftCorrection, Plant};
 use crate::error::Error;
-use crate::simulate::{check_finite, DriftCorrection, Plant};
 use crate::{Constrained, Model, Scalar};
 
 /// Carries the dimensions in the type without storing anything.
