@@ -7,10 +7,10 @@
 //! - `counts`: prints each model's [`Model::OPERATION_COUNTS`].
 //!
 //! The description is read from the model itself, so both sides see the same physical system:
-//! the links and their elementary transforms ([`Model::LINKS`]), each factor's argument from
+//! the links and their elementary transforms ([`Mechanism::LINKS`]), each factor's argument from
 //! [`Model::frame_arguments_with`] (a zero gradient is a constant, a unit gradient on coordinate
 //! j is joint j plus the value at q = 0 as an offset; anything else is refused), the
-//! pseudo-inertias ([`Model::pseudo_inertias`]) and gravity ([`Model::gravity_vector`]).
+//! pseudo-inertias ([`Mechanism::pseudo_inertias`]) and gravity ([`Mechanism::gravity_vector`]).
 //! This is exactly what `wip_runtime::reference` runs its CRBA and RNEA on.
 //!
 //! Files, plain text, whitespace-separated, numbers in Rust's shortest round-trip form:

@@ -4,7 +4,7 @@
 use wip_models::{FullWip, UrdfWip};
 use wip_runtime::nalgebra::{DMatrix, DVector, SMatrix, SVector};
 use wip_runtime::urdf::UrdfRobot;
-use wip_runtime::{Constrained, ElementaryKind, JointLimit, Model};
+use wip_runtime::{Constrained, ElementaryKind, JointLimit, Mechanism, Model};
 use wip_tests::{assert_agrees, rel_err, Rng};
 
 /// Real robots from `example-robot-data` (see `data/urdf/README.md`).

@@ -79,7 +79,7 @@ pub enum Error {
         /// The size found.
         found: usize,
     },
-    /// A [`crate::LinkSpec`] of [`crate::Model::LINKS`] is malformed.
+    /// A [`crate::LinkSpec`] of [`crate::Mechanism::LINKS`] is malformed.
     InvalidLink {
         /// The link's name.
         link: &'static str,

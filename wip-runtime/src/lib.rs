@@ -1,5 +1,7 @@
-//! Runtime of **wip**: the [`Model`] trait that `#[derive(Model)]` implements, the static link
-//! description the generated code exposes, and numerical reference algorithms to check it.
+//! Runtime of **wip**: the traits that `#[derive(Model)]` implements, [`Mechanism`] (the
+//! kinematic description: links, frames, inertias, gravity) and [`Model`] (the closed-form
+//! dynamics), the static link description the generated code exposes, and numerical reference
+//! algorithms that check the dynamics from the description alone.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![warn(missing_docs)]
 
@@ -21,8 +23,8 @@ pub mod urdf;
 pub use constrained::{project_positions, Actuated, Constrained};
 pub use error::{Error, InertiaDefect};
 pub use model::{
-    Elementary, ElementaryKind, FrameArgument, JointLimit, LinkSpec, Model, Parameters, Prepared,
-    Scalar,
+    Elementary, ElementaryKind, FrameArgument, JointLimit, LinkSpec, Mechanism, Model, Parameters,
+    Prepared, Scalar,
 };
 #[cfg(feature = "std")]
 pub use physical::check_physical;

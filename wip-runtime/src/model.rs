@@ -1,4 +1,6 @@
-//! The trait that `#[derive(Model)]` implements, and the static description of a model's links.
+//! The traits that `#[derive(Model)]` implements: [`Mechanism`], the kinematic description
+//! (links, frames, inertias, gravity), and [`Model`], the closed-form dynamics built on it; and
+//! the static description of a model's links.
 
 use core::fmt::Debug;
 
@@ -27,7 +29,7 @@ pub struct Elementary {
     /// Axis of the current (already transformed) frame: 0 = x, 1 = y, 2 = z.
     pub axis: usize,
     /// Index of this factor's argument in the array written by
-    /// [`Model::frame_arguments_with`].
+    /// [`Mechanism::frame_arguments`].
     pub argument: usize,
 }
 
@@ -40,7 +42,7 @@ pub struct Elementary {
 pub struct LinkSpec {
     /// The link's name as written in `name = ...`.
     pub name: &'static str,
-    /// Index of the parent link in [`Model::LINKS`], or `None` for a link attached to the
+    /// Index of the parent link in [`Mechanism::LINKS`], or `None` for a link attached to the
     /// ground (base) frame. Parents always come before their children.
     pub parent: Option<usize>,
     /// The elementary transforms from the parent frame to this link's frame.
@@ -51,7 +53,7 @@ pub struct LinkSpec {
 /// given (a continuous joint has no position limits).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JointLimit {
-    /// Index of the coordinate in [`Model::COORDINATES`].
+    /// Index of the coordinate in [`Mechanism::COORDINATES`].
     pub coordinate: usize,
     /// Lowest position (rad or m).
     pub lower: f64,
@@ -94,19 +96,14 @@ impl<T: Scalar, const N: usize> Default for FrameArgument<T, N> {
     }
 }
 
-/// Closed-form dynamics of a rigid multibody system with `N` generalized coordinates,
-/// `M(q) q̈ + C(q, q̇) q̇ + G(q) = τ` (chapter eq. 3.59).
+/// The kinematic description of a rigid multibody system with `N` generalized coordinates: its
+/// links, their frames as functions of q, each link's inertia and the gravity vector. This is all
+/// the numerical reference algorithms ([`crate::reference`]) and [`crate::check_physical`] need;
+/// it involves no dynamics. (RigidBodyDynamics.jl calls the same description a `Mechanism`.)
 ///
-/// Implemented by `#[derive(Model)]`. The `*_with` functions take the parameter-only
-/// subexpressions computed once by [`Model::constants`]; the provided methods without the suffix
-/// compute them on every call (convenient), while [`Model::prepare`] keeps them (fast).
-///
-/// Every function works for any [`Scalar`] `T` and needs no `std`.
-pub trait Model<const N: usize>: Sized {
-    /// Parameter-only subexpressions (products of masses, lengths, inertias, trigonometric
-    /// functions of constant angles) that do not depend on the state.
-    type Constants<T: Scalar>: Clone + Debug;
-
+/// Implemented by `#[derive(Model)]` together with [`Model`]. Implement it alone, by hand, to run
+/// the reference algorithms on a description that has no closed-form dynamics.
+pub trait Mechanism<const N: usize>: Sized {
     /// The struct's name.
     const NAME: &'static str;
     /// Names of the generalized coordinates q, in order.
@@ -114,8 +111,50 @@ pub trait Model<const N: usize>: Sized {
     /// The links, parents before children.
     const LINKS: &'static [LinkSpec];
     /// Number of elementary transforms over all links (length of the array that
-    /// [`Model::frame_arguments_with`] writes).
+    /// [`Mechanism::frame_arguments`] writes).
     const FRAME_ARGUMENTS: usize;
+    /// Joint limits of the coordinates that have them (from a URDF's `<limit>`); empty when
+    /// the description gives none.
+    const JOINT_LIMITS: &'static [JointLimit] = &[];
+
+    /// Writes the value and derivatives of every elementary transform's argument at `(q, q̇)`
+    /// (N each, rad or m and per s), in the order of [`Mechanism::LINKS`] and their frames, into
+    /// `out[..FRAME_ARGUMENTS]`. This is the kinematic input of the numerical reference
+    /// algorithms. The derive computes it with [`Model::frame_arguments_with`].
+    ///
+    /// # Panics
+    /// If `out` is shorter than [`Mechanism::FRAME_ARGUMENTS`].
+    fn frame_arguments<T: Scalar>(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        out: &mut [FrameArgument<T, N>],
+    );
+
+    /// Writes each link's 4×4 pseudo-inertia `J_i = ∫ r rᵀ dm` (eq. 3.46, in the link frame) into
+    /// `out[..LINKS.len()]`.
+    ///
+    /// # Panics
+    /// If `out` is shorter than `LINKS.len()`.
+    fn pseudo_inertias<T: Scalar>(&self, out: &mut [Matrix4<T>]);
+
+    /// The gravity vector `g` in the base frame (m/s²), as written in `gravity = [...]`.
+    fn gravity_vector<T: Scalar>(&self) -> Vector3<T>;
+}
+
+/// Closed-form dynamics of a rigid multibody system with `N` generalized coordinates,
+/// `M(q) q̈ + C(q, q̇) q̇ + G(q) = τ` (chapter eq. 3.59), for the [`Mechanism`] it describes.
+///
+/// Implemented by `#[derive(Model)]`. The `*_with` functions take the parameter-only
+/// subexpressions computed once by [`Model::constants`]; the provided methods without the suffix
+/// compute them on every call (convenient), while [`Model::prepare`] keeps them (fast).
+///
+/// Every function works for any [`Scalar`] `T` and needs no `std`.
+pub trait Model<const N: usize>: Mechanism<N> {
+    /// Parameter-only subexpressions (products of masses, lengths, inertias, trigonometric
+    /// functions of constant angles) that do not depend on the state.
+    type Constants<T: Scalar>: Clone + Debug;
+
     /// The derived equations (M, C q̇, G, P) as plain text.
     const EQUATIONS_TEXT: &'static str;
     /// The derived equations as LaTeX.
@@ -124,9 +163,6 @@ pub trait Model<const N: usize>: Sized {
     /// additions, divisions, sin_cos calls])`, counted on the emitted straight-line code
     /// (`constants` is the once-per-parameter-set part). Empty for hand-written implementations.
     const OPERATION_COUNTS: &'static [(&'static str, [usize; 4])] = &[];
-    /// Joint limits of the coordinates that have them (from a URDF's `<limit>`); empty when
-    /// the description gives none.
-    const JOINT_LIMITS: &'static [JointLimit] = &[];
 
     /// Computes the parameter-only subexpressions from the struct's fields.
     fn constants<T: Scalar>(&self) -> Self::Constants<T>;
@@ -150,13 +186,15 @@ pub trait Model<const N: usize>: Sized {
         qd: &SVector<T, N>,
     ) -> SVector<T, N>;
 
-    /// Generalized gravity `G(q) = ∂P/∂q` (eq. 3.58).
+    /// Generalized gravity `G(q) = ∂P/∂q` (eq. 3.58); its numerical reference, from the
+    /// [`Mechanism`] alone, is `reference::gravity`.
     fn gravity_with<T: Scalar>(k: &Self::Constants<T>, q: &SVector<T, N>) -> SVector<T, N>;
 
     /// `C(q, q̇) q̇ + G(q)` in one call: what forward dynamics and computed-torque control need.
     /// The derive macro emits whichever of its two derivations is cheaper for the model (the
     /// Christoffel symbols plus ∂P/∂q, or a symbolic Newton–Euler recursion) and reports which in
-    /// [`Model::EQUATIONS_TEXT`]; the default adds the two functions.
+    /// [`Model::EQUATIONS_TEXT`]; the default adds the two functions. Its numerical reference, from
+    /// the [`Mechanism`] alone, is `reference::nonlinear_effects`.
     fn nonlinear_effects_with<T: Scalar>(
         k: &Self::Constants<T>,
         q: &SVector<T, N>,
@@ -192,28 +230,17 @@ pub trait Model<const N: usize>: Sized {
     /// README), in joules.
     fn potential_energy_with<T: Scalar>(k: &Self::Constants<T>, q: &SVector<T, N>) -> T;
 
-    /// Writes the value and derivatives of every elementary transform's argument, in the order of
-    /// [`Model::LINKS`] and their frames, into `out[..FRAME_ARGUMENTS]`. This is the kinematic
-    /// input of the numerical reference algorithms; it involves no dynamics.
+    /// [`Mechanism::frame_arguments`] from the constants: the same values, without computing
+    /// the constants again.
     ///
     /// # Panics
-    /// If `out` is shorter than [`Model::FRAME_ARGUMENTS`].
+    /// If `out` is shorter than [`Mechanism::FRAME_ARGUMENTS`].
     fn frame_arguments_with<T: Scalar>(
         k: &Self::Constants<T>,
         q: &SVector<T, N>,
         qd: &SVector<T, N>,
         out: &mut [FrameArgument<T, N>],
     );
-
-    /// Writes each link's 4×4 pseudo-inertia `J_i = ∫ r rᵀ dm` (eq. 3.46, in the link frame) into
-    /// `out[..LINKS.len()]`.
-    ///
-    /// # Panics
-    /// If `out` is shorter than `LINKS.len()`.
-    fn pseudo_inertias<T: Scalar>(&self, out: &mut [Matrix4<T>]);
-
-    /// The gravity vector `g` in the base frame (m/s²), as written in `gravity = [...]`.
-    fn gravity_vector<T: Scalar>(&self) -> Vector3<T>;
 
     /// `M(q)`, computing the constants on the way; see [`Model::mass_matrix_with`].
     fn mass_matrix<T: Scalar>(&self, q: &SVector<T, N>) -> SMatrix<T, N, N> {
@@ -292,16 +319,6 @@ pub trait Model<const N: usize>: Sized {
     /// Potential energy; see [`Model::potential_energy_with`].
     fn potential_energy<T: Scalar>(&self, q: &SVector<T, N>) -> T {
         Self::potential_energy_with(&self.constants(), q)
-    }
-
-    /// Frame arguments; see [`Model::frame_arguments_with`].
-    fn frame_arguments<T: Scalar>(
-        &self,
-        q: &SVector<T, N>,
-        qd: &SVector<T, N>,
-        out: &mut [FrameArgument<T, N>],
-    ) {
-        Self::frame_arguments_with(&self.constants(), q, qd, out)
     }
 
     /// Computes the parameter-only subexpressions once and keeps them with the model.

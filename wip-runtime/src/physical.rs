@@ -74,12 +74,12 @@ pub fn check_pseudo_inertia<T: Scalar>(link: &'static str, j: &Matrix4<T>) -> Re
 }
 
 /// Checks every link's pseudo-inertia of `model` with [`check_pseudo_inertia`] (evaluated in
-/// `f64`), links in the order of [`crate::Model::LINKS`].
+/// `f64`), links in the order of [`crate::Mechanism::LINKS`].
 ///
 /// # Errors
 /// The first [`Error::NonPhysicalInertia`], naming the link.
 #[cfg(feature = "std")]
-pub fn check_physical<M: crate::Model<N>, const N: usize>(model: &M) -> Result<(), Error> {
+pub fn check_physical<M: crate::Mechanism<N>, const N: usize>(model: &M) -> Result<(), Error> {
     let mut inertias = std::vec![Matrix4::<f64>::zeros(); M::LINKS.len()];
     model.pseudo_inertias(&mut inertias);
     for (link, j) in M::LINKS.iter().zip(&inertias) {

@@ -1,7 +1,7 @@
 //! Numerical reference dynamics, independent of the symbolic derivation: the recursive
 //! Newton–Euler algorithm (RNEA) and the composite-rigid-body algorithm (CRBA) of Featherstone,
 //! "Rigid Body Dynamics Algorithms", 2008, ch. 5 and 6, run on nothing but a model's kinematic
-//! description ([`Model::LINKS`], [`Model::frame_arguments_with`]), its pseudo-inertias and its
+//! description ([`Mechanism::LINKS`], [`Mechanism::frame_arguments`]), its pseudo-inertias and its
 //! gravity vector.
 //!
 //! # Elementary space
@@ -11,7 +11,7 @@
 //! (translation along `u`), joint coordinate `a_e`, rate `ȧ_e = ∇a_e · q̇` and acceleration
 //! `ä_e = ∇a_e · q̈ + q̇ᵀ ∇²a_e q̇`. Only the body after a link's last factor carries mass: the
 //! link's inertia, in the link frame. This gives a kinematic tree of `n_e =`
-//! [`Model::FRAME_ARGUMENTS`] joints whose equations of motion are `H(a) ä + c(a, ȧ) = τ_e`.
+//! [`Mechanism::FRAME_ARGUMENTS`] joints whose equations of motion are `H(a) ä + c(a, ȧ) = τ_e`.
 //! With `G = ∂a/∂q` (`n_e × N`), virtual work `τ_eᵀ δa = (Gᵀ τ_e)ᵀ δq` gives
 //!
 //! - `M(q) = Gᵀ H G`,
@@ -27,6 +27,13 @@
 //!
 //! All functions take a [`ReferenceWorkspace`] built once per model type; after that they do not
 //! allocate.
+//!
+//! # Names
+//!
+//! Every function needs only the [`Mechanism`], so it also runs on a description that has no
+//! closed-form dynamics, and bears the name of the [`Model`](crate::Model) function it is the
+//! reference for: [`mass_matrix`] for `M`, [`nonlinear_effects`] for `C q̇ + G`, [`gravity`] for
+//! `G`, [`inverse_dynamics`], [`kinetic_energy`], [`potential_energy`], [`try_forward_dynamics`].
 
 use std::vec::Vec;
 
@@ -34,7 +41,7 @@ use nalgebra::{Cholesky, DMatrixView, Matrix3, Matrix4, SMatrix, SVector, Vector
 
 use crate::error::Error;
 use crate::spatial::{ForceVector, MotionVector, PluckerTransform, SpatialInertia};
-use crate::{ElementaryKind, FrameArgument, Model, Scalar};
+use crate::{ElementaryKind, FrameArgument, Mechanism, Scalar};
 
 /// The static structure of one elementary joint.
 #[derive(Clone, Copy, Debug)]
@@ -74,8 +81,8 @@ impl Joint {
     }
 }
 
-/// Scratch memory for the reference algorithms of one model type `M: Model<N>` and scalar `T`:
-/// the elementary-joint tree derived from [`Model::LINKS`] and per-joint buffers. Build it once
+/// Scratch memory for the reference algorithms of one model type `M: Mechanism<N>` and scalar `T`:
+/// the elementary-joint tree derived from [`Mechanism::LINKS`] and per-joint buffers. Build it once
 /// with [`ReferenceWorkspace::new`]; every algorithm call then runs without allocating.
 ///
 /// After a call it also holds that call's intermediate results, for inspection:
@@ -112,18 +119,18 @@ impl<T: Scalar, const N: usize> ReferenceWorkspace<T, N> {
     ///
     /// # Panics
     /// If [`Self::try_new`] fails, i.e. `M::LINKS` is malformed.
-    pub fn new<M: Model<N>>() -> Self {
+    pub fn new<M: Mechanism<N>>() -> Self {
         Self::try_new::<M>().unwrap_or_else(|error| panic!("{error}"))
     }
 
-    /// [`Self::new`], reporting a malformed [`Model::LINKS`] instead of panicking.
+    /// [`Self::new`], reporting a malformed [`Mechanism::LINKS`] instead of panicking.
     ///
     /// # Errors
     /// - [`Error::InvalidLink`] if a link's parent does not come before it, an axis is not 0, 1
     ///   or 2, or an argument index is not below `M::FRAME_ARGUMENTS`;
     /// - [`Error::DimensionMismatch`] if the links have a different number of elementary
     ///   transforms than `M::FRAME_ARGUMENTS`.
-    pub fn try_new<M: Model<N>>() -> Result<Self, Error> {
+    pub fn try_new<M: Mechanism<N>>() -> Result<Self, Error> {
         let mut joints = Vec::with_capacity(M::FRAME_ARGUMENTS);
         let mut link_body: Vec<Option<usize>> = Vec::with_capacity(M::LINKS.len());
         for (i, link) in M::LINKS.iter().enumerate() {
@@ -184,12 +191,12 @@ impl<T: Scalar, const N: usize> ReferenceWorkspace<T, N> {
         })
     }
 
-    /// `n_e`, the number of elementary joints (= [`Model::FRAME_ARGUMENTS`]).
+    /// `n_e`, the number of elementary joints (= [`Mechanism::FRAME_ARGUMENTS`]).
     pub fn elementary_count(&self) -> usize {
         self.joints.len()
     }
 
-    /// `τ_e = S_eᵀ f_e` (N·m or N) of every elementary joint, in the order of [`Model::LINKS`]
+    /// `τ_e = S_eᵀ f_e` (N·m or N) of every elementary joint, in the order of [`Mechanism::LINKS`]
     /// and their frames, from the last RNEA call ([`inverse_dynamics`], [`nonlinear_effects`],
     /// [`gravity`], [`try_forward_dynamics`]).
     pub fn elementary_forces(&self) -> &[T] {
@@ -218,7 +225,7 @@ impl<T: Scalar, const N: usize> ReferenceWorkspace<T, N> {
     }
 
     /// Panics unless this workspace was built for `M` (same name and sizes).
-    fn check_model<M: Model<N>>(&self) {
+    fn check_model<M: Mechanism<N>>(&self) {
         assert!(
             self.model == M::NAME
                 && self.link_body.len() == M::LINKS.len()
@@ -230,9 +237,9 @@ impl<T: Scalar, const N: usize> ReferenceWorkspace<T, N> {
     }
 
     /// Evaluates the frame arguments at `(q, q̇)`, the link inertias, and the joint transforms.
-    fn load<M: Model<N>>(&mut self, model: &M, q: &SVector<T, N>, qd: &SVector<T, N>) {
+    fn load<M: Mechanism<N>>(&mut self, model: &M, q: &SVector<T, N>, qd: &SVector<T, N>) {
         self.check_model::<M>();
-        M::frame_arguments_with(&model.constants(), q, qd, &mut self.arguments);
+        model.frame_arguments(q, qd, &mut self.arguments);
         model.pseudo_inertias(&mut self.pseudo_inertias);
         self.inertias.fill(SpatialInertia::zeros());
         self.ground_first_moment = Vector3::zeros();
@@ -314,7 +321,7 @@ impl<T: Scalar, const N: usize> ReferenceWorkspace<T, N> {
 }
 
 /// `[0; −g]`: gravity as a fictitious upward acceleration of the base (Featherstone §5.3).
-fn gravity_acceleration<M: Model<N>, T: Scalar, const N: usize>(model: &M) -> MotionVector<T> {
+fn gravity_acceleration<M: Mechanism<N>, T: Scalar, const N: usize>(model: &M) -> MotionVector<T> {
     MotionVector::new(Vector3::zeros(), -model.gravity_vector::<T>())
 }
 
@@ -325,14 +332,14 @@ fn gravity_acceleration<M: Model<N>, T: Scalar, const N: usize>(model: &M) -> Mo
 ///
 /// where `f_e` is the spatial force transmitted across elementary joint `e` when every joint
 /// moves with `ȧ_e = ∇a_e · q̇`, `ä_e = ∇a_e · q̈ + q̇ᵀ ∇²a_e q̇` and the base accelerates with
-/// `−g` ([`Model::gravity_vector`]).
+/// `−g` ([`Mechanism::gravity_vector`]).
 ///
 /// `q` (N, rad or m), `q̇` (N, per s), `q̈` (N, per s²); returns `τ` (N, N·m or N). The elementary
 /// forces `τ_e` are left in [`ReferenceWorkspace::elementary_forces`].
 ///
 /// # Panics
 /// If `ws` was built for another model type.
-pub fn inverse_dynamics<M: Model<N>, T: Scalar, const N: usize>(
+pub fn inverse_dynamics<M: Mechanism<N>, T: Scalar, const N: usize>(
     model: &M,
     ws: &mut ReferenceWorkspace<T, N>,
     q: &SVector<T, N>,
@@ -344,12 +351,12 @@ pub fn inverse_dynamics<M: Model<N>, T: Scalar, const N: usize>(
 }
 
 /// The nonlinear effects `C(q, q̇) q̇ + G(q)` (the bias force), the reference for
-/// [`Model::nonlinear_effects`]: [`inverse_dynamics`] with `q̈ = 0` (Featherstone §5.3).
-/// Dimensions and units as there.
+/// [`Model::nonlinear_effects`](crate::Model::nonlinear_effects): [`inverse_dynamics`] with
+/// `q̈ = 0` (Featherstone §5.3). Dimensions and units as there.
 ///
 /// # Panics
 /// If `ws` was built for another model type.
-pub fn nonlinear_effects<M: Model<N>, T: Scalar, const N: usize>(
+pub fn nonlinear_effects<M: Mechanism<N>, T: Scalar, const N: usize>(
     model: &M,
     ws: &mut ReferenceWorkspace<T, N>,
     q: &SVector<T, N>,
@@ -359,12 +366,12 @@ pub fn nonlinear_effects<M: Model<N>, T: Scalar, const N: usize>(
     ws.newton_euler(qd, None, gravity_acceleration(model))
 }
 
-/// Generalized gravity `G(q) = ∂P/∂q`, the reference for [`Model::gravity`]:
+/// Generalized gravity `G(q) = ∂P/∂q`, the reference for [`Model::gravity`](crate::Model::gravity):
 /// [`inverse_dynamics`] with `q̇ = q̈ = 0`. `q` (N, rad or m); returns N·m or N.
 ///
 /// # Panics
 /// If `ws` was built for another model type.
-pub fn gravity<M: Model<N>, T: Scalar, const N: usize>(
+pub fn gravity<M: Mechanism<N>, T: Scalar, const N: usize>(
     model: &M,
     ws: &mut ReferenceWorkspace<T, N>,
     q: &SVector<T, N>,
@@ -388,7 +395,7 @@ pub fn gravity<M: Model<N>, T: Scalar, const N: usize>(
 ///
 /// # Panics
 /// If `ws` was built for another model type.
-pub fn mass_matrix<M: Model<N>, T: Scalar, const N: usize>(
+pub fn mass_matrix<M: Mechanism<N>, T: Scalar, const N: usize>(
     model: &M,
     ws: &mut ReferenceWorkspace<T, N>,
     q: &SVector<T, N>,
@@ -434,7 +441,7 @@ pub fn mass_matrix<M: Model<N>, T: Scalar, const N: usize>(
 ///
 /// # Panics
 /// If `ws` was built for another model type.
-pub fn kinetic_energy<M: Model<N>, T: Scalar, const N: usize>(
+pub fn kinetic_energy<M: Mechanism<N>, T: Scalar, const N: usize>(
     model: &M,
     ws: &mut ReferenceWorkspace<T, N>,
     q: &SVector<T, N>,
@@ -459,7 +466,7 @@ pub fn kinetic_energy<M: Model<N>, T: Scalar, const N: usize>(
 ///
 /// # Panics
 /// If `ws` was built for another model type.
-pub fn forward_kinematics<M: Model<N>, T: Scalar, const N: usize>(
+pub fn forward_kinematics<M: Mechanism<N>, T: Scalar, const N: usize>(
     model: &M,
     ws: &mut ReferenceWorkspace<T, N>,
     q: &SVector<T, N>,
@@ -475,7 +482,7 @@ pub fn forward_kinematics<M: Model<N>, T: Scalar, const N: usize>(
 ///
 /// # Panics
 /// If `ws` was built for another model type.
-pub fn potential_energy<M: Model<N>, T: Scalar, const N: usize>(
+pub fn potential_energy<M: Mechanism<N>, T: Scalar, const N: usize>(
     model: &M,
     ws: &mut ReferenceWorkspace<T, N>,
     q: &SVector<T, N>,
@@ -502,7 +509,7 @@ pub fn potential_energy<M: Model<N>, T: Scalar, const N: usize>(
 ///
 /// # Panics
 /// If `ws` was built for another model type.
-pub fn try_forward_dynamics<M: Model<N>, T: Scalar, const N: usize>(
+pub fn try_forward_dynamics<M: Mechanism<N>, T: Scalar, const N: usize>(
     model: &M,
     ws: &mut ReferenceWorkspace<T, N>,
     q: &SVector<T, N>,
@@ -521,9 +528,9 @@ pub fn try_forward_dynamics<M: Model<N>, T: Scalar, const N: usize>(
 }
 
 /// The former name of [`nonlinear_effects`], from before the reference took the names of
-/// [`Model`].
+/// [`Model`](crate::Model).
 #[deprecated(since = "0.1.0", note = "renamed to `nonlinear_effects`, as in `Model`")]
-pub fn coriolis_plus_gravity<M: Model<N>, T: Scalar, const N: usize>(
+pub fn coriolis_plus_gravity<M: Mechanism<N>, T: Scalar, const N: usize>(
     model: &M,
     ws: &mut ReferenceWorkspace<T, N>,
     q: &SVector<T, N>,
@@ -532,9 +539,10 @@ pub fn coriolis_plus_gravity<M: Model<N>, T: Scalar, const N: usize>(
     nonlinear_effects(model, ws, q, qd)
 }
 
-/// The former name of [`gravity`], from before the reference took the names of [`Model`].
+/// The former name of [`gravity`], from before the reference took the names of
+/// [`Model`](crate::Model).
 #[deprecated(since = "0.1.0", note = "renamed to `gravity`, as in `Model`")]
-pub fn gravity_torque<M: Model<N>, T: Scalar, const N: usize>(
+pub fn gravity_torque<M: Mechanism<N>, T: Scalar, const N: usize>(
     model: &M,
     ws: &mut ReferenceWorkspace<T, N>,
     q: &SVector<T, N>,

@@ -348,7 +348,7 @@ impl<T: Scalar> SpatialInertia<T> {
     }
 
     /// From a 4×4 pseudo-inertia `J = ∫ r rᵀ dm = [Σ h; hᵀ m]` in the same frame (the
-    /// chapter's eq. 3.46, see [`crate::Model::pseudo_inertias`]): `m = J₃₃`, `h = J[0..3, 3]`,
+    /// chapter's eq. 3.46, see [`crate::Mechanism::pseudo_inertias`]): `m = J₃₃`, `h = J[0..3, 3]`,
     /// `I_O = tr(Σ) 1 − Σ`. Only the symmetric part of `Σ` is used.
     pub fn from_pseudo_inertia(j: &Matrix4<T>) -> Self {
         let sigma = j.fixed_view::<3, 3>(0, 0);

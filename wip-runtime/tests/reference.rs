@@ -1,9 +1,11 @@
 //! The numerical reference (RNEA, CRBA, energies, `check_physical`) against dynamics written by
 //! hand from textbook mechanics, independent of the derive macro.
 //!
-//! Every model here implements `Model<N>` by hand; its `mass_matrix_with`, `gravity_with`, ...
-//! are the closed forms of the textbook, so they are the independent side of each comparison.
-//! Where no closed form is written (the 3-D chain), the independent side is the trace formula
+//! Every model here implements `Mechanism<N>` by hand, and `Model<N>` where the textbook gives
+//! closed forms: its `mass_matrix_with`, `gravity_with`, ... are those closed forms, so they are
+//! the independent side of each comparison (the 3-D body's M, G and P are methods of its own, as
+//! it has no closed-form C). Where no closed form is written (the 3-D chain, a `Mechanism`
+//! only), the independent side is the trace formula
 //! `m_jk = Σ_i tr(∂T_i/∂q_j J_i ∂T_i/∂q_kᵀ)` built from homogeneous 4×4 matrices (nalgebra's
 //! `Rotation3`, no spatial algebra) and central finite differences of it.
 //!
@@ -22,7 +24,7 @@ use wip_runtime::reference::{
 };
 use wip_runtime::{
     check_physical, check_pseudo_inertia, Elementary, ElementaryKind, Error, FrameArgument,
-    InertiaDefect, LinkSpec, Model, Scalar,
+    InertiaDefect, LinkSpec, Mechanism, Model, Scalar,
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -221,9 +223,9 @@ struct Lagrangian<const N: usize> {
     potential: f64,
 }
 
-fn lagrangian<M: Model<N>, const N: usize>(model: &M, q: &SVector<f64, N>) -> Lagrangian<N> {
+fn lagrangian<M: Mechanism<N>, const N: usize>(model: &M, q: &SVector<f64, N>) -> Lagrangian<N> {
     let mut arguments = vec![FrameArgument::default(); M::FRAME_ARGUMENTS];
-    M::frame_arguments_with(&model.constants(), q, &SVector::zeros(), &mut arguments);
+    model.frame_arguments(q, &SVector::zeros(), &mut arguments);
     let mut inertias = vec![Matrix4::zeros(); M::LINKS.len()];
     model.pseudo_inertias(&mut inertias);
     let g = model.gravity_vector::<f64>();
@@ -372,13 +374,33 @@ impl Pendulum {
     }
 }
 
-impl Model<1> for Pendulum {
-    type Constants<T: Scalar> = PendulumConstants<T>;
+impl Mechanism<1> for Pendulum {
     const NAME: &'static str = "Pendulum";
     const COORDINATES: [&'static str; 1] = ["theta"];
     const LINKS: &'static [LinkSpec] =
         &[LinkSpec { name: "bob", parent: None, frame: &[rot(1, 0)] }];
     const FRAME_ARGUMENTS: usize = 1;
+
+    fn frame_arguments<T: Scalar>(
+        &self,
+        q: &SVector<T, 1>,
+        qd: &SVector<T, 1>,
+        out: &mut [FrameArgument<T, 1>],
+    ) {
+        Self::frame_arguments_with(&self.constants(), q, qd, out)
+    }
+
+    fn pseudo_inertias<T: Scalar>(&self, out: &mut [Matrix4<T>]) {
+        out[0] = pseudo_inertia(self.mass, [0.0, 0.0, self.length], &self.inertia);
+    }
+
+    fn gravity_vector<T: Scalar>(&self) -> Vector3<T> {
+        Vector3::new(T::zero(), T::zero(), cv(-self.gravity))
+    }
+}
+
+impl Model<1> for Pendulum {
+    type Constants<T: Scalar> = PendulumConstants<T>;
     const EQUATIONS_TEXT: &'static str = "M = m l^2 + I_yy; C = 0; G = -m g l sin(theta)";
     const EQUATIONS_LATEX: &'static str = r"M = m l^2 + I_{yy},\ C = 0,\ G = -m g l \sin\theta";
 
@@ -436,14 +458,6 @@ impl Model<1> for Pendulum {
         out: &mut [FrameArgument<T, 1>],
     ) {
         out[0] = arg(q[0], [T::one()], T::zero());
-    }
-
-    fn pseudo_inertias<T: Scalar>(&self, out: &mut [Matrix4<T>]) {
-        out[0] = pseudo_inertia(self.mass, [0.0, 0.0, self.length], &self.inertia);
-    }
-
-    fn gravity_vector<T: Scalar>(&self) -> Vector3<T> {
-        Vector3::new(T::zero(), T::zero(), cv(-self.gravity))
     }
 }
 
@@ -505,8 +519,7 @@ impl<T: Scalar> ArmConstants<T> {
     }
 }
 
-impl Model<2> for Arm {
-    type Constants<T: Scalar> = ArmConstants<T>;
+impl Mechanism<2> for Arm {
     const NAME: &'static str = "Arm";
     const COORDINATES: [&'static str; 2] = ["q1", "q2"];
     const LINKS: &'static [LinkSpec] = &[
@@ -514,6 +527,28 @@ impl Model<2> for Arm {
         LinkSpec { name: "fore", parent: Some(0), frame: &[trans(0, 1), rot(2, 2)] },
     ];
     const FRAME_ARGUMENTS: usize = 3;
+
+    fn frame_arguments<T: Scalar>(
+        &self,
+        q: &SVector<T, 2>,
+        qd: &SVector<T, 2>,
+        out: &mut [FrameArgument<T, 2>],
+    ) {
+        Self::frame_arguments_with(&self.constants(), q, qd, out)
+    }
+
+    fn pseudo_inertias<T: Scalar>(&self, out: &mut [Matrix4<T>]) {
+        out[0] = pseudo_inertia(self.m1, [self.lc1, 0.0, 0.0], &self.inertia1);
+        out[1] = pseudo_inertia(self.m2, [self.lc2, 0.0, 0.0], &self.inertia2);
+    }
+
+    fn gravity_vector<T: Scalar>(&self) -> Vector3<T> {
+        Vector3::new(T::zero(), cv(-self.gravity), T::zero())
+    }
+}
+
+impl Model<2> for Arm {
+    type Constants<T: Scalar> = ArmConstants<T>;
     const EQUATIONS_TEXT: &'static str = "Spong, Hutchinson & Vidyasagar 2006, section 7.4";
     const EQUATIONS_LATEX: &'static str = "Spong, Hutchinson \\& Vidyasagar 2006, \\S 7.4";
 
@@ -589,15 +624,6 @@ impl Model<2> for Arm {
         out[1] = arg(k.l1, [z, z], z);
         out[2] = arg(q[1], [z, o], z);
     }
-
-    fn pseudo_inertias<T: Scalar>(&self, out: &mut [Matrix4<T>]) {
-        out[0] = pseudo_inertia(self.m1, [self.lc1, 0.0, 0.0], &self.inertia1);
-        out[1] = pseudo_inertia(self.m2, [self.lc2, 0.0, 0.0], &self.inertia2);
-    }
-
-    fn gravity_vector<T: Scalar>(&self) -> Vector3<T> {
-        Vector3::new(T::zero(), cv(-self.gravity), T::zero())
-    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -644,8 +670,7 @@ impl CartPole {
     }
 }
 
-impl Model<2> for CartPole {
-    type Constants<T: Scalar> = CartPoleConstants<T>;
+impl Mechanism<2> for CartPole {
     const NAME: &'static str = "CartPole";
     const COORDINATES: [&'static str; 2] = ["x", "theta"];
     const LINKS: &'static [LinkSpec] = &[
@@ -653,6 +678,28 @@ impl Model<2> for CartPole {
         LinkSpec { name: "pole", parent: Some(0), frame: &[rot(1, 1)] },
     ];
     const FRAME_ARGUMENTS: usize = 2;
+
+    fn frame_arguments<T: Scalar>(
+        &self,
+        q: &SVector<T, 2>,
+        qd: &SVector<T, 2>,
+        out: &mut [FrameArgument<T, 2>],
+    ) {
+        Self::frame_arguments_with(&self.constants(), q, qd, out)
+    }
+
+    fn pseudo_inertias<T: Scalar>(&self, out: &mut [Matrix4<T>]) {
+        out[0] = pseudo_inertia(self.cart_mass, self.cart_com, &self.cart_inertia);
+        out[1] = pseudo_inertia(self.pole_mass, [0.0, 0.0, self.pole_length], &self.pole_inertia);
+    }
+
+    fn gravity_vector<T: Scalar>(&self) -> Vector3<T> {
+        Vector3::new(T::zero(), T::zero(), cv(-self.gravity))
+    }
+}
+
+impl Model<2> for CartPole {
+    type Constants<T: Scalar> = CartPoleConstants<T>;
     const EQUATIONS_TEXT: &'static str = "cart-pole, hand-derived";
     const EQUATIONS_LATEX: &'static str = "cart-pole, hand-derived";
 
@@ -718,15 +765,6 @@ impl Model<2> for CartPole {
         out[0] = arg(q[0], [o, z], z);
         out[1] = arg(q[1], [z, o], z);
     }
-
-    fn pseudo_inertias<T: Scalar>(&self, out: &mut [Matrix4<T>]) {
-        out[0] = pseudo_inertia(self.cart_mass, self.cart_com, &self.cart_inertia);
-        out[1] = pseudo_inertia(self.pole_mass, [0.0, 0.0, self.pole_length], &self.pole_inertia);
-    }
-
-    fn gravity_vector<T: Scalar>(&self) -> Vector3<T> {
-        Vector3::new(T::zero(), T::zero(), cv(-self.gravity))
-    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -768,13 +806,33 @@ impl<T: Scalar> SpiralConstants<T> {
     }
 }
 
-impl Model<1> for Spiral {
-    type Constants<T: Scalar> = SpiralConstants<T>;
+impl Mechanism<1> for Spiral {
     const NAME: &'static str = "Spiral";
     const COORDINATES: [&'static str; 1] = ["q"];
     const LINKS: &'static [LinkSpec] =
         &[LinkSpec { name: "bead", parent: None, frame: &[rot(2, 0), trans(0, 1)] }];
     const FRAME_ARGUMENTS: usize = 2;
+
+    fn frame_arguments<T: Scalar>(
+        &self,
+        q: &SVector<T, 1>,
+        qd: &SVector<T, 1>,
+        out: &mut [FrameArgument<T, 1>],
+    ) {
+        Self::frame_arguments_with(&self.constants(), q, qd, out)
+    }
+
+    fn pseudo_inertias<T: Scalar>(&self, out: &mut [Matrix4<T>]) {
+        out[0] = pseudo_inertia(self.mass, [0.0; 3], &self.inertia);
+    }
+
+    fn gravity_vector<T: Scalar>(&self) -> Vector3<T> {
+        Vector3::new(T::zero(), cv(-self.gravity), T::zero())
+    }
+}
+
+impl Model<1> for Spiral {
+    type Constants<T: Scalar> = SpiralConstants<T>;
     const EQUATIONS_TEXT: &'static str = "bead on a spiral, hand-derived";
     const EQUATIONS_LATEX: &'static str = "bead on a spiral, hand-derived";
 
@@ -833,14 +891,6 @@ impl Model<1> for Spiral {
         out[0] = arg(q[0], [T::one()], T::zero());
         out[1] = arg(r, [dr], ddr * qd[0] * qd[0]);
     }
-
-    fn pseudo_inertias<T: Scalar>(&self, out: &mut [Matrix4<T>]) {
-        out[0] = pseudo_inertia(self.mass, [0.0; 3], &self.inertia);
-    }
-
-    fn gravity_vector<T: Scalar>(&self) -> Vector3<T> {
-        Vector3::new(T::zero(), cv(-self.gravity), T::zero())
-    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -850,7 +900,8 @@ impl Model<1> for Spiral {
 //   J_v = [R_z' R_x c, R_z R_x' c],  J_ω (body frame) = [[0, 1], [sin q2, 0], [cos q2, 0]]
 //   M = m J_vᵀ J_v + J_ωᵀ I_c J_ω,   P = −m gᵀ R c,   G = −m [gᵀ R_z' R_x c, gᵀ R_z R_x' c]
 //
-// C q̇ has no closed form here: it is checked against central differences of this M.
+// C q̇ has no closed form here: it is checked against central differences of this M. So the body
+// implements only the `Mechanism`, and M, G and P are its own methods.
 
 struct Body3 {
     mass: f64,
@@ -875,6 +926,36 @@ impl Body3 {
             inertia: full_inertia([0.04, 0.06, 0.09], [0.7, -0.4, 1.2]),
             gravity: [1.2, -0.7, -9.6],
         }
+    }
+
+    fn constants(&self) -> Body3Constants<f64> {
+        Body3Constants {
+            m: self.mass,
+            c: Vector3::from(self.com),
+            inertia: self.inertia,
+            g: Vector3::from(self.gravity),
+        }
+    }
+
+    /// König: `M = m J_vᵀ J_v + J_ωᵀ I_c J_ω`.
+    fn mass_matrix(&self, q: &SVector<f64, 2>) -> SMatrix<f64, 2, 2> {
+        let k = self.constants();
+        let (_, jv, jw) = k.jacobians(q);
+        jv.transpose() * jv * k.m + jw.transpose() * k.inertia * jw
+    }
+
+    /// `G = −m J_vᵀ g`.
+    fn gravity(&self, q: &SVector<f64, 2>) -> SVector<f64, 2> {
+        let k = self.constants();
+        let (_, jv, _) = k.jacobians(q);
+        -(jv.transpose() * k.g) * k.m
+    }
+
+    /// `P = −m gᵀ R c`.
+    fn potential_energy(&self, q: &SVector<f64, 2>) -> f64 {
+        let k = self.constants();
+        let (r, _, _) = k.jacobians(q);
+        -k.m * k.g.dot(&(r * k.c))
     }
 
     /// `R = R_z(q1) R_x(q2)` by nalgebra's axis–angle constructor, for the finite-difference
@@ -909,62 +990,15 @@ impl<T: Scalar> Body3Constants<T> {
     }
 }
 
-impl Model<2> for Body3 {
-    type Constants<T: Scalar> = Body3Constants<T>;
+impl Mechanism<2> for Body3 {
     const NAME: &'static str = "Body3";
     const COORDINATES: [&'static str; 2] = ["q1", "q2"];
     const LINKS: &'static [LinkSpec] =
         &[LinkSpec { name: "body", parent: None, frame: &[rot(2, 0), rot(0, 1)] }];
     const FRAME_ARGUMENTS: usize = 2;
-    const EQUATIONS_TEXT: &'static str = "Koenig: M = m Jv^T Jv + Jw^T I_c Jw";
-    const EQUATIONS_LATEX: &'static str = "M = m J_v^T J_v + J_\\omega^T I_c J_\\omega";
 
-    fn constants<T: Scalar>(&self) -> Body3Constants<T> {
-        Body3Constants {
-            m: cv(self.mass),
-            c: Vector3::from(self.com).map(cv),
-            inertia: self.inertia.map(cv),
-            g: Vector3::from(self.gravity).map(cv),
-        }
-    }
-
-    fn mass_matrix_with<T: Scalar>(k: &Body3Constants<T>, q: &SVector<T, 2>) -> SMatrix<T, 2, 2> {
-        let (_, jv, jw) = k.jacobians(q);
-        jv.transpose() * jv * k.m + jw.transpose() * k.inertia * jw
-    }
-
-    fn coriolis_matrix_with<T: Scalar>(
-        _: &Body3Constants<T>,
-        _: &SVector<T, 2>,
-        _: &SVector<T, 2>,
-    ) -> SMatrix<T, 2, 2> {
-        unimplemented!("not derived by hand; the test differentiates M numerically")
-    }
-
-    fn coriolis_vector_with<T: Scalar>(
-        _: &Body3Constants<T>,
-        _: &SVector<T, 2>,
-        _: &SVector<T, 2>,
-    ) -> SVector<T, 2> {
-        unimplemented!("not derived by hand; the test differentiates M numerically")
-    }
-
-    fn gravity_with<T: Scalar>(k: &Body3Constants<T>, q: &SVector<T, 2>) -> SVector<T, 2> {
-        let (_, jv, _) = k.jacobians(q);
-        -(jv.transpose() * k.g) * k.m
-    }
-
-    fn christoffel_with<T: Scalar>(_: &Body3Constants<T>, _: &SVector<T, 2>) -> [[[T; 2]; 2]; 2] {
-        unimplemented!("not derived by hand; the test differentiates M numerically")
-    }
-
-    fn potential_energy_with<T: Scalar>(k: &Body3Constants<T>, q: &SVector<T, 2>) -> T {
-        let (r, _, _) = k.jacobians(q);
-        -k.m * k.g.dot(&(r * k.c))
-    }
-
-    fn frame_arguments_with<T: Scalar>(
-        _k: &Body3Constants<T>,
+    fn frame_arguments<T: Scalar>(
+        &self,
         q: &SVector<T, 2>,
         _qd: &SVector<T, 2>,
         out: &mut [FrameArgument<T, 2>],
@@ -1025,8 +1059,7 @@ impl Chain {
     }
 }
 
-impl Model<3> for Chain {
-    type Constants<T: Scalar> = ();
+impl Mechanism<3> for Chain {
     const NAME: &'static str = "Chain";
     const COORDINATES: [&'static str; 3] = ["q0", "q1", "q2"];
     const LINKS: &'static [LinkSpec] = &[
@@ -1041,45 +1074,9 @@ impl Model<3> for Chain {
         LinkSpec { name: "slider", parent: Some(2), frame: &[rot(1, 2), trans(2, 3)] },
     ];
     const FRAME_ARGUMENTS: usize = 7;
-    const EQUATIONS_TEXT: &'static str = "no closed form";
-    const EQUATIONS_LATEX: &'static str = "no closed form";
 
-    fn constants<T: Scalar>(&self) {}
-
-    fn mass_matrix_with<T: Scalar>(_: &(), _: &SVector<T, 3>) -> SMatrix<T, 3, 3> {
-        unimplemented!("no closed form; the test uses the trace formula")
-    }
-
-    fn coriolis_matrix_with<T: Scalar>(
-        _: &(),
-        _: &SVector<T, 3>,
-        _: &SVector<T, 3>,
-    ) -> SMatrix<T, 3, 3> {
-        unimplemented!("no closed form; the test uses the trace formula")
-    }
-
-    fn coriolis_vector_with<T: Scalar>(
-        _: &(),
-        _: &SVector<T, 3>,
-        _: &SVector<T, 3>,
-    ) -> SVector<T, 3> {
-        unimplemented!("no closed form; the test uses the trace formula")
-    }
-
-    fn gravity_with<T: Scalar>(_: &(), _: &SVector<T, 3>) -> SVector<T, 3> {
-        unimplemented!("no closed form; the test uses the trace formula")
-    }
-
-    fn christoffel_with<T: Scalar>(_: &(), _: &SVector<T, 3>) -> [[[T; 3]; 3]; 3] {
-        unimplemented!("no closed form; the test uses the trace formula")
-    }
-
-    fn potential_energy_with<T: Scalar>(_: &(), _: &SVector<T, 3>) -> T {
-        unimplemented!("no closed form; the test uses the trace formula")
-    }
-
-    fn frame_arguments_with<T: Scalar>(
-        _k: &(),
+    fn frame_arguments<T: Scalar>(
+        &self,
         q: &SVector<T, 3>,
         qd: &SVector<T, 3>,
         out: &mut [FrameArgument<T, 3>],
@@ -1296,14 +1293,14 @@ fn chain_matches_trace_formula_and_differences() {
     }
 }
 
-fn lagrangian_mass<M: Model<N>, const N: usize>(
+fn lagrangian_mass<M: Mechanism<N>, const N: usize>(
     model: &M,
     q: &SVector<f64, N>,
 ) -> SMatrix<f64, N, N> {
     lagrangian(model, q).mass_matrix
 }
 
-fn lagrangian_potential<M: Model<N>, const N: usize>(model: &M, q: &SVector<f64, N>) -> f64 {
+fn lagrangian_potential<M: Mechanism<N>, const N: usize>(model: &M, q: &SVector<f64, N>) -> f64 {
     lagrangian(model, q).potential
 }
 
@@ -1400,64 +1397,27 @@ const MALFORMED_LINKS: [&[LinkSpec]; 4] = [
 ];
 const MALFORMED_ARGUMENTS: [usize; 4] = [2, 1, 1, 2];
 
-impl<const K: usize> Model<1> for Malformed<K> {
-    type Constants<T: Scalar> = ();
+impl<const K: usize> Mechanism<1> for Malformed<K> {
     const NAME: &'static str = "Malformed";
     const COORDINATES: [&'static str; 1] = ["q"];
     const LINKS: &'static [LinkSpec] = MALFORMED_LINKS[K];
     const FRAME_ARGUMENTS: usize = MALFORMED_ARGUMENTS[K];
-    const EQUATIONS_TEXT: &'static str = "";
-    const EQUATIONS_LATEX: &'static str = "";
 
-    fn constants<T: Scalar>(&self) {}
-
-    fn mass_matrix_with<T: Scalar>(_: &(), _: &SVector<T, 1>) -> SMatrix<T, 1, 1> {
-        unimplemented!("malformed model")
-    }
-
-    fn coriolis_matrix_with<T: Scalar>(
-        _: &(),
-        _: &SVector<T, 1>,
-        _: &SVector<T, 1>,
-    ) -> SMatrix<T, 1, 1> {
-        unimplemented!("malformed model")
-    }
-
-    fn coriolis_vector_with<T: Scalar>(
-        _: &(),
-        _: &SVector<T, 1>,
-        _: &SVector<T, 1>,
-    ) -> SVector<T, 1> {
-        unimplemented!("malformed model")
-    }
-
-    fn gravity_with<T: Scalar>(_: &(), _: &SVector<T, 1>) -> SVector<T, 1> {
-        unimplemented!("malformed model")
-    }
-
-    fn christoffel_with<T: Scalar>(_: &(), _: &SVector<T, 1>) -> [[[T; 1]; 1]; 1] {
-        unimplemented!("malformed model")
-    }
-
-    fn potential_energy_with<T: Scalar>(_: &(), _: &SVector<T, 1>) -> T {
-        unimplemented!("malformed model")
-    }
-
-    fn frame_arguments_with<T: Scalar>(
-        _: &(),
+    fn frame_arguments<T: Scalar>(
+        &self,
         _: &SVector<T, 1>,
         _: &SVector<T, 1>,
         _: &mut [FrameArgument<T, 1>],
     ) {
-        unimplemented!("malformed model")
+        unreachable!("`try_new` rejects the malformed links before any use")
     }
 
     fn pseudo_inertias<T: Scalar>(&self, _: &mut [Matrix4<T>]) {
-        unimplemented!("malformed model")
+        unreachable!("`try_new` rejects the malformed links before any use")
     }
 
     fn gravity_vector<T: Scalar>(&self) -> Vector3<T> {
-        unimplemented!("malformed model")
+        unreachable!("`try_new` rejects the malformed links before any use")
     }
 }
 

@@ -2,7 +2,7 @@
 // constrained and actuated interface. Only the mistake is reported: the derive emits stub impls
 // of `Constrained` and `Actuated` with the sizes written (4 coordinates, 2 velocities, 1 input).
 use wip_runtime::nalgebra::{Vector1, Vector2, Vector4};
-use wip_runtime::{Actuated, Constrained, Model};
+use wip_runtime::{Actuated, Constrained, Mechanism, Model};
 
 #[derive(Model)]
 #[model(coordinates(x, y, theta, phi), gravity = [0, 0, -g], velocities(theta, phi))]

@@ -2,7 +2,7 @@
 // its constants and a generic function over `Model<2>`. Only the mistake is reported; the uses
 // add nothing (the derive emits stub impls next to the error).
 use wip_runtime::nalgebra::Vector2;
-use wip_runtime::{Model, Parameters};
+use wip_runtime::{Mechanism, Model, Parameters};
 
 #[derive(Model)]
 #[model(coordinates(x, alpha), gravity = [0, 0, -g])]

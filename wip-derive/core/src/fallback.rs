@@ -12,7 +12,9 @@
 //! #[allow(..)]
 //! const _: () = {
 //!     #[automatically_derived]
-//!     impl ::wip_runtime::Model<2> for Name { type Constants<T> = [T; 0]; const NAME = "Name"; …
+//!     impl ::wip_runtime::Mechanism<2> for Name { const NAME = "Name"; …
+//!         fn pseudo_inertias<T>(&self, ..) { unreachable!("…") } … }
+//!     impl ::wip_runtime::Model<2> for Name { type Constants<T> = [T; 0]; …
 //!         fn mass_matrix_with<T>(..) -> SMatrix<T, 2, 2> { unreachable!("…") } … }
 //!     impl ::wip_runtime::Parameters for Name { const PARAMETERS = &["m", …]; … }
 //!     impl<const __WIP_NP: usize, const __WIP_NB: usize> ::wip_runtime::Regressor<2, __WIP_NP, __WIP_NB> for Name { … }
@@ -163,12 +165,24 @@ fn stubs(input: &DeriveInput, shape: &Shape) -> TokenStream {
     let own_generics = Dim::generics(&[], &input.generics);
     let mut out = quote! {
         #[automatically_derived]
-        impl #generics ::wip_runtime::Model<#n> for #name #ty_generics #where_clause {
-            type Constants<T: ::wip_runtime::Scalar> = [T; 0];
+        impl #generics ::wip_runtime::Mechanism<#n> for #name #ty_generics #where_clause {
             const NAME: &'static str = #model_name;
             const COORDINATES: [&'static str; #n] = [""; #n];
             const LINKS: &'static [::wip_runtime::LinkSpec] = &[];
             const FRAME_ARGUMENTS: usize = 0;
+            fn frame_arguments<T: ::wip_runtime::Scalar>(
+                &self,
+                __wip_q: #qv,
+                __wip_qd: #qv,
+                __wip_out: &mut [::wip_runtime::FrameArgument<T, #n>],
+            ) { #stub }
+            fn pseudo_inertias<T: ::wip_runtime::Scalar>(&self, __wip_out: &mut [#na::Matrix4<T>]) { #stub }
+            fn gravity_vector<T: ::wip_runtime::Scalar>(&self) -> #na::Vector3<T> { #stub }
+        }
+
+        #[automatically_derived]
+        impl #generics ::wip_runtime::Model<#n> for #name #ty_generics #where_clause {
+            type Constants<T: ::wip_runtime::Scalar> = [T; 0];
             const EQUATIONS_TEXT: &'static str = "";
             const EQUATIONS_LATEX: &'static str = "";
             fn constants<T: ::wip_runtime::Scalar>(&self) -> [T; 0] { #stub }
@@ -184,8 +198,6 @@ fn stubs(input: &DeriveInput, shape: &Shape) -> TokenStream {
                 __wip_qd: #qv,
                 __wip_out: &mut [::wip_runtime::FrameArgument<T, #n>],
             ) { #stub }
-            fn pseudo_inertias<T: ::wip_runtime::Scalar>(&self, __wip_out: &mut [#na::Matrix4<T>]) { #stub }
-            fn gravity_vector<T: ::wip_runtime::Scalar>(&self) -> #na::Vector3<T> { #stub }
         }
 
         #[automatically_derived]
@@ -196,9 +208,9 @@ fn stubs(input: &DeriveInput, shape: &Shape) -> TokenStream {
         }
     };
 
-    // With n free, `Name::NAME` could not tell which `Model<N>` is meant ("type annotations
-    // needed"); inherent constants, which paths find before trait ones, answer it instead. Only
-    // the constants whose type has no n.
+    // With n free, `Name::NAME` could not tell which `Mechanism<N>` (or `Model<N>`) is meant
+    // ("type annotations needed"); inherent constants, which paths find before trait ones, answer
+    // it instead. Only the constants whose type has no n.
     if shape.coordinates.is_none() {
         out.extend(quote! {
             #[automatically_derived]

@@ -57,6 +57,8 @@ impl Form {
 /// The trait a generated function belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Trait {
+    /// `wip_runtime::Mechanism`: the kinematic description.
+    Mechanism,
     /// `wip_runtime::Model`.
     Model,
     /// `wip_runtime::Actuated`.
@@ -629,7 +631,7 @@ pub fn plan(d: &Derived) -> Plan {
         let instrs = std::mem::take(&mut s.instrs);
         let ops = count_ops(&instrs);
         plan.push(FunctionPlan {
-            owner: Trait::Model,
+            owner: Trait::Mechanism,
             name: "pseudo_inertias",
             form: Form::Direct,
             compared: false,

@@ -7,7 +7,7 @@ use nalgebra::SVector;
 
 use super::{check_finite, DriftCorrection, Plant};
 use crate::error::Error;
-use crate::{Constrained, Model, Scalar};
+use crate::{Constrained, Scalar};
 
 /// Carries the dimensions in the type without storing anything.
 type Dims<const N: usize, const NV: usize, const NC: usize, const NU: usize> =
@@ -59,7 +59,7 @@ impl<M, const N: usize, const NV: usize, const NC: usize, const NU: usize> Plant
 where
     M: Constrained<N, NV, NC, NU>,
 {
-    type Cache<T: Scalar> = <M as Model<N>>::Constants<T>;
+    type Cache<T: Scalar> = M::Constants<T>;
 
     fn prepare<T: Scalar>(&self) -> Self::Cache<T> {
         self.model.constants()

@@ -6,9 +6,15 @@
 //! ```text
 //! const _: () = {
 //!     #[automatically_derived]
+//!     impl ::wip_runtime::Mechanism<N> for Name {
+//!         const NAME / COORDINATES / LINKS / FRAME_ARGUMENTS / JOINT_LIMITS
+//!         fn frame_arguments<T>(&self, __wip_q, __wip_qd, __wip_out) { <Model>::frame_arguments_with(&self.constants(), …) }
+//!         fn pseudo_inertias<T>(&self, __wip_out) { … }  fn gravity_vector<T>(&self) -> Vector3<T> { … }
+//!     }
+//!     #[automatically_derived]
 //!     impl ::wip_runtime::Model<N> for Name {
 //!         type Constants<T: Scalar> = [T; K];
-//!         const NAME / COORDINATES / LINKS / FRAME_ARGUMENTS / EQUATIONS_TEXT / EQUATIONS_LATEX
+//!         const EQUATIONS_TEXT / EQUATIONS_LATEX / OPERATION_COUNTS
 //!         fn constants<T>(&self) -> [T; K] { let __wip_p0 = <field>; …; [k0, k1, …] }
 //!         fn mass_matrix_with<T>(__wip_k, __wip_q) -> SMatrix<T, N, N> {
 //!             let (__wip_0, __wip_1) = sin_cos(__wip_q[1]); let __wip_2 = __wip_k[3] * __wip_1; …
@@ -122,16 +128,44 @@ pub fn emit(model: &Model, d: &Derived, plan: &Plan) -> TokenStream {
         const _: () = {
             #(#sources)*
             #[automatically_derived]
-            impl ::wip_runtime::Model<#nn> for #name {
-                type Constants<T: ::wip_runtime::Scalar> = [T; #k_len_lit];
+            impl ::wip_runtime::Mechanism<#nn> for #name {
                 const NAME: &'static str = #model_name;
                 const COORDINATES: [&'static str; #nn] = [#(#coords),*];
                 const LINKS: &'static [::wip_runtime::LinkSpec] = &[#links];
                 const FRAME_ARGUMENTS: usize = #frame_count_lit;
+                #limits
+
+                fn frame_arguments<T: ::wip_runtime::Scalar>(
+                    &self,
+                    __wip_q: &::wip_runtime::__private::nalgebra::SVector<T, #nn>,
+                    __wip_qd: &::wip_runtime::__private::nalgebra::SVector<T, #nn>,
+                    __wip_out: &mut [::wip_runtime::FrameArgument<T, #nn>],
+                ) {
+                    <Self as ::wip_runtime::Model<#nn>>::frame_arguments_with(
+                        &<Self as ::wip_runtime::Model<#nn>>::constants(self),
+                        __wip_q,
+                        __wip_qd,
+                        __wip_out,
+                    )
+                }
+
+                fn pseudo_inertias<T: ::wip_runtime::Scalar>(
+                    &self,
+                    __wip_out: &mut [::wip_runtime::__private::nalgebra::Matrix4<T>],
+                ) {
+                    #inertia_body
+                }
+
+                fn gravity_vector<T: ::wip_runtime::Scalar>(&self) -> ::wip_runtime::__private::nalgebra::Vector3<T> {
+                    #gravity_vector_body
+                }
+            }
+            #[automatically_derived]
+            impl ::wip_runtime::Model<#nn> for #name {
+                type Constants<T: ::wip_runtime::Scalar> = [T; #k_len_lit];
                 const EQUATIONS_TEXT: &'static str = #text;
                 const EQUATIONS_LATEX: &'static str = #latex;
                 const OPERATION_COUNTS: &'static [(&'static str, [usize; 4])] = &[#(#op_counts),*];
-                #limits
 
                 fn constants<T: ::wip_runtime::Scalar>(&self) -> [T; #k_len_lit] {
                     #constants_body
@@ -205,17 +239,6 @@ pub fn emit(model: &Model, d: &Derived, plan: &Plan) -> TokenStream {
                     __wip_out: &mut [::wip_runtime::FrameArgument<T, #nn>],
                 ) {
                     #frame_body
-                }
-
-                fn pseudo_inertias<T: ::wip_runtime::Scalar>(
-                    &self,
-                    __wip_out: &mut [::wip_runtime::__private::nalgebra::Matrix4<T>],
-                ) {
-                    #inertia_body
-                }
-
-                fn gravity_vector<T: ::wip_runtime::Scalar>(&self) -> ::wip_runtime::__private::nalgebra::Vector3<T> {
-                    #gravity_vector_body
                 }
             }
             #constrained_impls
