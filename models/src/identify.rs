@@ -35,6 +35,7 @@
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::fmt;
 
+use wip_rng::Rng;
 use wip_runtime::control::lqr;
 use wip_runtime::linearize::linearize;
 use wip_runtime::nalgebra::{
@@ -299,28 +300,23 @@ impl Recording {
 }
 
 /// Seeded standard normal draws: the Box–Muller transform (Box & Muller, Ann. Math. Stat. 29,
-/// 1958) over SplitMix64 (Steele, Lea & Flood, OOPSLA 2014), so an experiment is reproducible
-/// without a `rand` crate.
+/// 1958) over the workspace's seeded generator (`wip_rng::Rng`, SplitMix64), so an experiment is
+/// reproducible without a `rand` crate.
 #[derive(Clone, Debug)]
 pub struct Gaussian {
-    state: u64,
+    uniform: Rng,
     spare: Option<f64>,
 }
 
 impl Gaussian {
     /// A source seeded with `seed`.
     pub fn new(seed: u64) -> Gaussian {
-        Gaussian { state: seed, spare: None }
+        Gaussian { uniform: Rng::new(seed), spare: None }
     }
 
     /// Uniform in (0, 1], so that its logarithm is finite.
     fn unit(&mut self) -> f64 {
-        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        ((z >> 11) + 1) as f64 / (1u64 << 53) as f64
+        ((self.uniform.next_u64() >> 11) + 1) as f64 / (1u64 << 53) as f64
     }
 
     /// The next draw from N(0, 1).

@@ -38,7 +38,7 @@ use wip_runtime::nalgebra::SVector;
 use wip_runtime::reference::{self, ReferenceWorkspace};
 use wip_runtime::Model;
 use wip_tests::hand::{HandPlanarWip, HandTwoLinkArm};
-use wip_tests::Rng;
+use wip_tests::{Rng, SampleVector};
 
 /// Number of pre-drawn states; a power of two so the next index is a mask, not a division.
 const STATES: usize = 64;

@@ -38,7 +38,7 @@ use std::time::Instant;
 use wip_models::{Puma560, SpatialChain6};
 use wip_runtime::nalgebra::{Cholesky, Matrix4, SMatrix, SVector};
 use wip_runtime::{ElementaryKind, FrameArgument, Model, Prepared};
-use wip_tests::Rng;
+use wip_tests::{Rng, SampleVector};
 
 include!(concat!(env!("OUT_DIR"), "/chains.rs"));
 include!(concat!(env!("OUT_DIR"), "/large_chains.rs"));

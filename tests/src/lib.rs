@@ -1,4 +1,4 @@
-//! Support for the cross-crate tests in `tests/`: a seeded random source and the structural checks
+//! Support for the cross-crate tests in `tests/`: seeded random samples and the structural checks
 //! every generated model must pass, each against an independent computation (finite differences of
 //! the generated M and P, or the closed-form identities of the chapter's Sect. 3.3.5).
 #![warn(missing_docs)]
@@ -9,33 +9,18 @@ use wip_runtime::nalgebra::{DMatrix, SMatrix, SVector};
 use wip_runtime::reference::{self, ReferenceWorkspace};
 use wip_runtime::{Constrained, Model};
 
-/// A small deterministic random source (SplitMix64), so every test sees the same samples.
-#[derive(Clone, Debug)]
-pub struct Rng(u64);
+/// The workspace's seeded random generator (SplitMix64, `wip-rng`), so every test sees the same
+/// samples.
+pub use wip_rng::Rng;
 
-impl Rng {
-    /// A source with a fixed seed.
-    pub fn new(seed: u64) -> Rng {
-        Rng(seed)
-    }
+/// [`Rng`] samples as the nalgebra vectors the tests compare.
+pub trait SampleVector {
+    /// A vector with entries uniform in [−a, a), drawn in index order.
+    fn vector<const N: usize>(&mut self, a: f64) -> SVector<f64, N>;
+}
 
-    /// Uniform in [0, 1).
-    pub fn unit(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    /// Uniform in [lo, hi).
-    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-
-    /// A vector with entries uniform in [−a, a).
-    pub fn vector<const N: usize>(&mut self, a: f64) -> SVector<f64, N> {
+impl SampleVector for Rng {
+    fn vector<const N: usize>(&mut self, a: f64) -> SVector<f64, N> {
         SVector::from_fn(|_, _| self.uniform(-a, a))
     }
 }

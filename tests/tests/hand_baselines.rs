@@ -6,7 +6,7 @@ use wip_models::{PlanarWip, TwoLinkArm};
 use wip_runtime::nalgebra::Vector2;
 use wip_runtime::Model;
 use wip_tests::hand::{HandPlanarWip, HandTwoLinkArm};
-use wip_tests::{rel_err, Rng};
+use wip_tests::{rel_err, Rng, SampleVector};
 
 const TOL: f64 = 1e-12;
 

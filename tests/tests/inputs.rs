@@ -9,7 +9,7 @@ use wip_models::{
 };
 use wip_runtime::nalgebra::{SMatrix, SVector};
 use wip_runtime::{Actuated, Parameters};
-use wip_tests::{max_abs, Rng};
+use wip_tests::{max_abs, Rng, SampleVector};
 
 /// Rounding only: every entry is 0, ±1 or 1/r.
 const TOL: f64 = 1e-12;

@@ -31,7 +31,7 @@ use wip_models::Puma560;
 use wip_runtime::nalgebra::{SMatrix, SVector};
 use wip_runtime::reference::{self, ReferenceWorkspace};
 use wip_runtime::Model;
-use wip_tests::{max_abs, rel_err, structure, Rng};
+use wip_tests::{max_abs, rel_err, structure, Rng, SampleVector};
 
 type Vector6 = SVector<f64, 6>;
 type Matrix6 = SMatrix<f64, 6, 6>;

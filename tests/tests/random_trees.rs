@@ -11,7 +11,7 @@
 
 use wip_runtime::reference::{self, ReferenceWorkspace};
 use wip_runtime::{Model, Regressor};
-use wip_tests::{max_abs, rel_err, structure, Rng};
+use wip_tests::{max_abs, rel_err, structure, Rng, SampleVector};
 
 include!(concat!(env!("OUT_DIR"), "/random_trees.rs"));
 

@@ -15,7 +15,7 @@ use wip_models::{
 };
 use wip_runtime::nalgebra::{DMatrix, DVector, SMatrix, SVector};
 use wip_runtime::{Constrained, Model, ReducedRegressor, Regressor};
-use wip_tests::{max_abs, Rng};
+use wip_tests::{max_abs, Rng, SampleVector};
 
 /// Singular-value ratio below which stacked regressor columns count as dependent.
 const RANK: f64 = 1e-8;

@@ -12,7 +12,7 @@ use approx::assert_relative_eq;
 use wip_models::ThreeLinkArm;
 use wip_runtime::nalgebra::{Matrix3, Vector3};
 use wip_runtime::Model;
-use wip_tests::{structure, Rng};
+use wip_tests::{structure, Rng, SampleVector};
 
 const TOL: f64 = 1e-12;
 

@@ -5,7 +5,7 @@ use wip_models::{FullWip, UrdfWip};
 use wip_runtime::nalgebra::{DMatrix, DVector, SMatrix, SVector};
 use wip_runtime::urdf::UrdfRobot;
 use wip_runtime::{Constrained, ElementaryKind, JointLimit, Mechanism, Model};
-use wip_tests::{assert_agrees, rel_err, Rng};
+use wip_tests::{assert_agrees, rel_err, Rng, SampleVector};
 
 /// Real robots from `example-robot-data` (see `data/urdf/README.md`).
 #[derive(Model, Clone, Copy, Debug, Default)]

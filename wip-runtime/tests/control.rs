@@ -9,6 +9,7 @@ use nalgebra::{
     Vector4,
 };
 use wip_models::{CartPole, PlanarWip};
+use wip_rng::Rng;
 use wip_runtime::control::{
     care_residual, lqr, lqr_subset, solve_care, Controller, Lqr, Pd, Saturated, Setpoint,
 };
@@ -16,21 +17,13 @@ use wip_runtime::linearize::{linearize, Linearization};
 use wip_runtime::simulate::{Dopri5, InputFn, Plant, Simulation, Termination, UnconstrainedPlant};
 use wip_runtime::Error;
 
-/// xorshift64* (Vigna 2016), fixed seed per test: reproducible samples without a `rand` crate.
-struct Rng(u64);
+/// [`Rng`] (the workspace's seeded generator) samples as nalgebra matrices.
+trait SampleMatrix {
+    /// Entries uniform in `[−1, 1)`, column by column.
+    fn matrix<const R: usize, const C: usize>(&mut self) -> SMatrix<f64, R, C>;
+}
 
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-    }
-
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * ((self.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
-    }
-
+impl SampleMatrix for Rng {
     fn matrix<const R: usize, const C: usize>(&mut self) -> SMatrix<f64, R, C> {
         SMatrix::from_fn(|_, _| self.uniform(-1.0, 1.0))
     }
@@ -184,7 +177,7 @@ fn double_integrator_matches_closed_form() {
 /// residual is below 1e-9, P is symmetric positive definite and A − BK is Hurwitz.
 #[test]
 fn care_residual_is_small_on_random_controllable_systems() {
-    let mut rng = Rng(0x5eed_1234);
+    let mut rng = Rng::new(0x5eed_1234);
     let mut worst = 0.0f64;
     for _ in 0..25 {
         let a: SMatrix<f64, 6, 6> = rng.matrix::<6, 6>() * 2.0;

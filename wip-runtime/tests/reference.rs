@@ -18,6 +18,7 @@ use std::cell::Cell;
 use std::fmt::Write as _;
 
 use nalgebra::{Matrix3, Matrix4, Rotation3, SMatrix, SVector, Unit, Vector3, Vector4};
+use wip_rng::Rng;
 use wip_runtime::reference::{
     self, forward_kinematics, inverse_dynamics, kinetic_energy, mass_matrix, potential_energy,
     try_forward_dynamics, ReferenceWorkspace,
@@ -61,26 +62,13 @@ fn allocations() -> usize {
 // ---------------------------------------------------------------------------------------------
 // Helpers.
 
-/// xorshift64* (Vigna 2016), fixed seed per test: reproducible samples without a `rand` crate.
-struct Rng(u64);
+/// [`Rng`] (the workspace's seeded generator) samples as nalgebra vectors.
+trait SampleVector {
+    /// Entries uniform in `[−half_width, half_width)`, in index order.
+    fn vector<const N: usize>(&mut self, half_width: f64) -> SVector<f64, N>;
+}
 
-impl Rng {
-    fn new(seed: u64) -> Self {
-        Self(seed.max(1))
-    }
-
-    fn next_u64(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-    }
-
-    /// Uniform in `[lo, hi)`.
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * ((self.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
-    }
-
+impl SampleVector for Rng {
     fn vector<const N: usize>(&mut self, half_width: f64) -> SVector<f64, N> {
         SVector::from_fn(|_, _| self.uniform(-half_width, half_width))
     }

@@ -205,13 +205,10 @@ fn v(values: &[f64]) -> DVector<f64> {
     DVector::from_column_slice(values)
 }
 
-/// A deterministic state in [-1, 1]ⁿ.
+/// A deterministic state in [-1, 1)ⁿ, from the workspace's seeded generator.
 fn state(n: usize, seed: u64) -> DVector<f64> {
-    let mut x = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-    DVector::from_fn(n, |_, _| {
-        x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        ((x >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    })
+    let mut rng = wip_rng::Rng::new(seed);
+    DVector::from_fn(n, |_, _| rng.uniform(-1.0, 1.0))
 }
 
 #[test]

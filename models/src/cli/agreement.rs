@@ -1,6 +1,7 @@
 //! The generated dynamics of one model against the numerical reference algorithms of
 //! `wip_runtime::reference` (CRBA for M, RNEA for C q̇ + G), on seeded random states.
 
+use wip_rng::Rng;
 use wip_runtime::nalgebra::SVector;
 use wip_runtime::reference::{self, ReferenceWorkspace};
 use wip_runtime::{Constrained, Model};
@@ -39,18 +40,6 @@ impl Agreement {
     }
 }
 
-/// xorshift64 with a fixed seed per model: reproducible states without a `rand` crate.
-struct Rng(u64);
-
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
-    }
-}
-
 /// `|a − b|_∞ / |b|_∞`, or the absolute difference when the reference is zero.
 fn relative(difference: f64, scale: f64) -> f64 {
     if scale > 0.0 {
@@ -73,7 +62,7 @@ pub fn agreement<M: Model<N> + Default, const N: usize>(samples: usize) -> Agree
             return result;
         }
     };
-    let mut rng = Rng(0x5eed_0004 ^ ((N as u64) << 32) ^ (M::NAME.len() as u64));
+    let mut rng = Rng::new(0x5eed_0004 ^ ((N as u64) << 32) ^ (M::NAME.len() as u64));
     for _ in 0..samples {
         let q = SVector::<f64, N>::from_fn(|_, _| {
             rng.uniform(-std::f64::consts::PI, std::f64::consts::PI)
@@ -101,7 +90,7 @@ where
 {
     let mut result = agreement::<M, N>(samples);
     let model = M::default();
-    let mut rng = Rng(0x5eed_0005);
+    let mut rng = Rng::new(0x5eed_0005);
     let mut worst = 0.0f64;
     for _ in 0..samples {
         let q = SVector::<f64, N>::from_fn(|_, _| {

@@ -15,7 +15,7 @@
 use wip_runtime::nalgebra::{Matrix2, SMatrix, SVector, Vector2, Vector6};
 use wip_runtime::Constrained;
 
-use super::numeric::{rel, rel_all, Rng, EXACT, FD, STEP};
+use super::numeric::{rel, rel_all, Rng, SampleVector, EXACT, FD, STEP};
 use super::report::{Row, Units};
 use crate::{FullWip, MobilePlatform};
 

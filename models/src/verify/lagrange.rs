@@ -11,7 +11,7 @@ use wip_runtime::nalgebra::{Matrix3, Matrix4, SMatrix, SVector, Vector3, Vector4
 use wip_runtime::reference::{self, ReferenceWorkspace};
 use wip_runtime::Model;
 
-use super::numeric::{rel, rel_all, Rng, EXACT, FD, STEP};
+use super::numeric::{rel, rel_all, Rng, SampleVector, EXACT, FD, STEP};
 use super::report::Row;
 use crate::{FullWip, PlanarWip, Puma560, TwoLinkArm};
 

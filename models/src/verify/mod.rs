@@ -94,13 +94,8 @@ struct Sample {
 }
 
 fn samples(count: usize, seed: u64) -> Vec<Sample> {
-    let mut s = seed;
-    let mut next = move |lo: f64, hi: f64| {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        lo + (hi - lo) * ((s >> 11) as f64 / (1u64 << 53) as f64)
-    };
+    let mut rng = numeric::Rng::new(seed);
+    let mut next = move |lo: f64, hi: f64| rng.uniform(lo, hi);
     (0..count)
         .map(|_| {
             let p = FullWip {

@@ -26,7 +26,7 @@
 use wip_runtime::nalgebra::{Vector3, Vector4};
 use wip_runtime::{Actuated, Constrained, Model};
 
-use super::numeric::{Rng, EXACT};
+use super::numeric::{Rng, SampleVector, EXACT};
 use super::report::{Row, Units};
 use super::{samples, yaw_inertia_excess, yaw_inertia_slope, Line};
 use crate::FullWip;

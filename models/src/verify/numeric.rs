@@ -10,25 +10,18 @@ pub const FD: f64 = 1e-6;
 /// Step of the central finite differences (error ~ h² ≈ 1e-10 relative, rounding ~ 1e-11).
 pub const STEP: f64 = 1e-5;
 
-/// A seeded xorshift generator, so the report is the same on every run.
-pub struct Rng(u64);
+/// The workspace's seeded generator (SplitMix64, `wip-rng`), so the report is the same on every
+/// run.
+pub use wip_rng::Rng;
 
-impl Rng {
-    /// A generator from a non-zero seed.
-    pub fn new(seed: u64) -> Rng {
-        Rng(seed.max(1))
-    }
+/// [`Rng`] samples as nalgebra vectors.
+pub trait SampleVector {
+    /// A vector with entries uniform in `[lo, hi)`, drawn in index order.
+    fn vector<const N: usize>(&mut self, lo: f64, hi: f64) -> SVector<f64, N>;
+}
 
-    /// Uniform in `[lo, hi)`.
-    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
-    }
-
-    /// A vector with entries uniform in `[lo, hi)`.
-    pub fn vector<const N: usize>(&mut self, lo: f64, hi: f64) -> SVector<f64, N> {
+impl SampleVector for Rng {
+    fn vector<const N: usize>(&mut self, lo: f64, hi: f64) -> SVector<f64, N> {
         SVector::from_fn(|_, _| self.uniform(lo, hi))
     }
 }

@@ -11,7 +11,7 @@
 use wip_runtime::nalgebra::{Vector2, Vector3, Vector4, Vector6};
 use wip_runtime::{Constrained, Model};
 
-use super::numeric::{partial, partial_step, rel, rel_all, Rng, EXACT, FD};
+use super::numeric::{partial, partial_step, rel, rel_all, Rng, SampleVector, EXACT, FD};
 use super::report::Row;
 use super::{samples, yaw_inertia_excess, yaw_inertia_slope, Line, Sample, Verdict};
 use crate::{FullWip, PlanarWip};

@@ -14,7 +14,7 @@
 use wip_runtime::nalgebra::{DMatrix, SMatrix, SVector};
 use wip_runtime::{Actuated, Constrained, Model, Regressor};
 
-use super::numeric::{directional, directional_matrix, Rng, EXACT, FD};
+use super::numeric::{directional, directional_matrix, Rng, SampleVector, EXACT, FD};
 use super::report::{ModelVerdict, Row, Verdict};
 use crate::{
     AsymmetricWip, CartPole, DoublePendulumWip, FullWip, InclineWip, MobileManipulator,

@@ -111,17 +111,11 @@ fn hand(p: &[f64], q: &[f64], qd: &[f64]) -> ([[f64; 2]; 2], [f64; 2], [f64; 2],
     )
 }
 
-/// Seeded parameter sets and states (SplitMix64): every parameter in [0.05, 2] (g in [1, 20]),
+/// Seeded parameter sets and states (`wip_rng::Rng`): every parameter in [0.05, 2] (g in [1, 20]),
 /// q in [−3, 3], q̇ in [−2, 2], so a term with a wrong parameter, factor or sign shows.
 fn samples(n: usize) -> Vec<([f64; 10], [f64; 2], [f64; 2])> {
-    let mut state = 0x5eed_u64;
-    let mut unit = move || {
-        state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        (z ^ (z >> 31)) as f64 / u64::MAX as f64
-    };
+    let mut rng = wip_rng::Rng::new(0x5eed);
+    let mut unit = move || rng.unit();
     (0..n)
         .map(|_| {
             let mut p = [0.0; 10];

@@ -6,28 +6,16 @@
 use wip_derive_core::check::from_derive_input;
 use wip_derive_core::dynamics::derive;
 use wip_derive_core::sym::eval::Env;
+use wip_rng::Rng;
 
 mod common;
 use common::models;
-
-/// Seeded xorshift64*, uniform in [lo, hi).
-struct Rng(u64);
-
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let x = self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11;
-        lo + (hi - lo) * (x as f64 / (1u64 << 53) as f64)
-    }
-}
 
 #[test]
 fn recursive_forms_equal_the_lagrangian_ones_for_every_model() {
     let inputs = models();
     assert!(inputs.len() >= 12, "found only {} models", inputs.len());
-    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    let mut rng = Rng::new(0x9e37_79b9_7f4a_7c15);
     let mut compared = 0;
     for input in &inputs {
         let model = from_derive_input(input).unwrap_or_else(|_| panic!("{} checks", input.ident));
@@ -103,7 +91,7 @@ fn recursive_forms_equal_the_lagrangian_ones_for_every_model() {
 
 #[test]
 fn newton_euler_regressor_times_standard_parameters_is_the_inverse_dynamics() {
-    let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+    let mut rng = Rng::new(0x2545_f491_4f6c_dd1d);
     let mut checked = 0;
     for input in &models() {
         let model = from_derive_input(input).unwrap_or_else(|_| panic!("{} checks", input.ident));

@@ -773,15 +773,12 @@ fn sample_columns(
     rows
 }
 
-/// The seeded xorshift stream, uniform in [0, 1), that the numerical checks sample with.
+/// The seeded stream, uniform in [0, 1), that the numerical checks sample with: the workspace's
+/// one generator (`wip-rng`) from a fixed seed, so the same columns are found dependent on every
+/// build and the generated code does not change from one build to the next.
 fn uniform_sampler() -> impl FnMut() -> f64 {
-    let mut state = 0x9e37_79b9_7f4a_7c15u64;
-    move || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    }
+    let mut rng = wip_rng::Rng::new(0x9e37_79b9_7f4a_7c15);
+    move || rng.unit()
 }
 
 /// Columns (indices into each row) that lie in the span of the columns before them, by
