@@ -281,8 +281,8 @@ pub trait Model<const N: usize>: Mechanism<N> {
         Self::forward_dynamics_with(&self.constants(), q, qd, tau)
     }
 
-    /// `q̈` from `τ`, or an error: a non-finite input ([`Error::NonFinite`]) or a singular M
-    /// ([`Error::SingularMassMatrix`]); see [`Model::forward_dynamics_with`].
+    /// `q̈` from `τ`, or an error: a non-finite input ([`crate::Error::NonFinite`]) or a singular M
+    /// ([`crate::Error::SingularMassMatrix`]); see [`Model::forward_dynamics_with`].
     ///
     /// # Errors
     /// As above; nothing is computed from a non-finite input.
