@@ -1,4 +1,4 @@
-//! Support for the cross-crate tests in `tests/`: a seeded random source and the structural checks
+//! Support for the cross-crate tests in `tests/`: seeded random samples and the structural checks
 //! every generated model must pass, each against an independent computation (finite differences of
 //! the generated M and P, or the closed-form identities of the chapter's Sect. 3.3.5).
 #![warn(missing_docs)]
@@ -9,33 +9,18 @@ use wip_runtime::nalgebra::{DMatrix, SMatrix, SVector};
 use wip_runtime::reference::{self, ReferenceWorkspace};
 use wip_runtime::{Constrained, Model};
 
-/// A small deterministic random source (SplitMix64), so every test sees the same samples.
-#[derive(Clone, Debug)]
-pub struct Rng(u64);
+/// The workspace's seeded random generator (SplitMix64, `wip-rng`), so every test sees the same
+/// samples.
+pub use wip_rng::Rng;
 
-impl Rng {
-    /// A source with a fixed seed.
-    pub fn new(seed: u64) -> Rng {
-        Rng(seed)
-    }
+/// [`Rng`] samples as the nalgebra vectors the tests compare.
+pub trait SampleVector {
+    /// A vector with entries uniform in [−a, a), drawn in index order.
+    fn vector<const N: usize>(&mut self, a: f64) -> SVector<f64, N>;
+}
 
-    /// Uniform in [0, 1).
-    pub fn unit(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    /// Uniform in [lo, hi).
-    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-
-    /// A vector with entries uniform in [−a, a).
-    pub fn vector<const N: usize>(&mut self, a: f64) -> SVector<f64, N> {
+impl SampleVector for Rng {
+    fn vector<const N: usize>(&mut self, a: f64) -> SVector<f64, N> {
         SVector::from_fn(|_, _| self.uniform(-a, a))
     }
 }
@@ -143,8 +128,8 @@ pub fn structure<M: Model<N>, const N: usize>(
         let c_from =
             SMatrix::<f64, N, N>::from_fn(|k, j| (0..N).map(|i| ch[i][j][k] * qd[i]).sum());
         s.christoffel_consistency = s.christoffel_consistency.max(rel_err(&c_from, &c));
-        let nle_ref = reference::coriolis_plus_gravity(model, &mut ws, &q, &qd);
-        let g_ref = reference::gravity_torque(model, &mut ws, &q);
+        let nle_ref = reference::nonlinear_effects(model, &mut ws, &q, &qd);
+        let g_ref = reference::gravity(model, &mut ws, &q);
         let dp = rel_err(&prepared.mass_matrix(&q), &m_ref)
             .max(rel_err(&(prepared.coriolis_vector(&q, &qd) + prepared.gravity(&q)), &nle_ref))
             .max(rel_err(&prepared.nonlinear_effects(&q, &qd), &nle_ref))
@@ -198,9 +183,9 @@ pub fn compare_with_reference<M: Model<N>, const N: usize>(
         worst[0] = worst[0].max(rel_err(&m, &reference::mass_matrix(model, &mut ws, &q)));
         let nle = model.coriolis_vector(&q, &qd) + model.gravity(&q);
         worst[1] =
-            worst[1].max(rel_err(&nle, &reference::coriolis_plus_gravity(model, &mut ws, &q, &qd)));
-        worst[2] = worst[2]
-            .max(rel_err(&model.gravity(&q), &reference::gravity_torque(model, &mut ws, &q)));
+            worst[1].max(rel_err(&nle, &reference::nonlinear_effects(model, &mut ws, &q, &qd)));
+        worst[2] =
+            worst[2].max(rel_err(&model.gravity(&q), &reference::gravity(model, &mut ws, &q)));
         let tau = m * qdd + nle;
         worst[3] = worst[3]
             .max(rel_err(&tau, &reference::inverse_dynamics(model, &mut ws, &q, &qd, &qdd)));
@@ -211,7 +196,7 @@ pub fn compare_with_reference<M: Model<N>, const N: usize>(
         // The one-call form, whichever derivation the macro emitted for it.
         let combined = model.nonlinear_effects(&q, &qd);
         worst[5] = worst[5]
-            .max(rel_err(&combined, &reference::coriolis_plus_gravity(model, &mut ws, &q, &qd)));
+            .max(rel_err(&combined, &reference::nonlinear_effects(model, &mut ws, &q, &qd)));
         let qdd_ref = reference::try_forward_dynamics(model, &mut ws, &q, &qd, &tau)
             .expect("M is positive definite at every sample");
         let qdd_gen = model.try_forward_dynamics(&q, &qd, &tau).expect("finite forward dynamics");

@@ -11,7 +11,7 @@
 
 use wip_runtime::reference::{self, ReferenceWorkspace};
 use wip_runtime::{Model, Regressor};
-use wip_tests::{max_abs, rel_err, structure, Rng};
+use wip_tests::{max_abs, rel_err, structure, Rng, SampleVector};
 
 include!(concat!(env!("OUT_DIR"), "/random_trees.rs"));
 
@@ -31,9 +31,9 @@ fn against_reference<M: Model<N>, const N: usize>(model: &M, seed: u64) -> [f64;
         let m = model.mass_matrix(&q);
         worst[0] = worst[0].max(rel_err(&m, &reference::mass_matrix(model, &mut ws, &q)));
         let nle = model.coriolis_vector(&q, &qd) + model.gravity(&q);
-        let bias = reference::coriolis_plus_gravity(model, &mut ws, &q, &qd);
+        let bias = reference::nonlinear_effects(model, &mut ws, &q, &qd);
         worst[1] = worst[1].max(rel_err(&nle, &bias));
-        let g = reference::gravity_torque(model, &mut ws, &q);
+        let g = reference::gravity(model, &mut ws, &q);
         worst[2] = worst[2].max(rel_err(&model.gravity(&q), &g));
         let tau = rng.vector::<N>(2.0);
         let qdd = reference::try_forward_dynamics(model, &mut ws, &q, &qd, &tau).expect("M > 0");
