@@ -121,6 +121,7 @@ pub struct ReducedDynamics {
     /// Ḡ = SᵀG.
     pub gravity: Vec<Poly>,
 }
+
 /// Deterministic sample points: parameters in [0.5, 2), coordinates in [−2, 2).
 struct Samples {
     points: Vec<(Vec<f64>, Vec<f64>)>,
@@ -128,13 +129,10 @@ struct Samples {
 
 impl Samples {
     fn new(np: usize, n: usize) -> Samples {
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        // The workspace's one generator, fixed seed: the same points, so the same ranks, on
+        // every build.
+        let mut rng = wip_rng::Rng::new(0x2545_f491_4f6c_dd1d);
+        let mut next = || rng.unit();
         let points = (0..3)
             .map(|_| {
                 let p = (0..np).map(|_| 0.5 + 1.5 * next()).collect();
