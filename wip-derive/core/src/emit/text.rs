@@ -99,8 +99,23 @@ pub fn classification_text(
         |v: &[Poly]| v.iter().map(|p| sym.to_text(p, &names)).collect::<Vec<_>>().join(", ");
     let mut t = String::new();
     t.push_str(&format!("A(q), {} x {n}:\n", c.constraint_matrix.len()));
-    for row in &c.constraint_matrix {
-        t.push_str(&format!("  [{}]\n", vec_text(row)));
+    for (i, row) in c.constraint_matrix.iter().enumerate() {
+        // Where the row came from, and whether it states a position (holonomic by declaration).
+        let from = match &model.constraints.rows[c.row_origin[i]] {
+            crate::model::ConstraintRow::Explicit { .. } => "#[constraint]".to_string(),
+            crate::model::ConstraintRow::Rolling { link, .. } => {
+                format!("#[rolling] {}", model.links[*link].name)
+            }
+            crate::model::ConstraintRow::Holonomic { link, .. } => {
+                format!("#[holonomic] {}", model.links[*link].name)
+            }
+        };
+        let position = c.positions.iter().position(|p| p.row == i);
+        let how = match position {
+            Some(k) => format!("{from}, position-level: the gradient of phi{}", k + 1),
+            None => from,
+        };
+        t.push_str(&format!("  [{}]  ({how})\n", vec_text(row)));
     }
     t.push_str("distribution Δ = span(columns of S):\n");
     for f in &c.fields {

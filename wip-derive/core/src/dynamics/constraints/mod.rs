@@ -104,6 +104,8 @@ pub struct PositionConstraint {
     pub gradient: Vec<Poly>,
     /// What it holds, for the generated `POSITION_CONSTRAINTS`.
     pub description: String,
+    /// Its row of A(q) (the gradient's).
+    pub row: usize,
 }
 
 /// The expanded M and C, from which the reduced dynamics are derived in closed form.

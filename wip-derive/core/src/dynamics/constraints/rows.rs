@@ -72,6 +72,7 @@ pub(super) fn assemble(
                         gradient: (0..n).map(|j| sym.diff(&residual, j)).collect(),
                         residual,
                         description: format!("{name}'s point minus {to}'s, along {axis}"),
+                        row: 0,
                     }));
                 }
                 if let Some(k) = rows.iter().position(|row| row.iter().all(Poly::is_zero)) {
@@ -108,6 +109,7 @@ pub(super) fn assemble(
                                 "{}'s centre height minus its radius (ground contact)",
                                 model.links[*link].name
                             ),
+                            row: 0,
                         });
                     }
                 }
@@ -123,7 +125,7 @@ pub(super) fn assemble(
             }
             rows.push(r);
             origin.push(idx);
-            positions.extend(position);
+            positions.extend(position.map(|p| PositionConstraint { row: rows.len() - 1, ..p }));
         }
     }
     for i in 0..rows.len() {
