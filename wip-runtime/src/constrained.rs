@@ -249,3 +249,76 @@ where
         Err(Error::NoConvergence { what: "position projection", iterations: max_iterations })
     }
 }
+
+/// Closes the position constraints by moving only the coordinates `dependent` (indices into q),
+/// the others held where they are: the pose of a loop from its reduced coordinates (a four-bar's
+/// crank angle gives its coupler and rocker angles). Newton steps on φ(q) = 0 with the columns
+/// of ∂φ/∂q that `dependent` names, least-norm where they are more than the constraints; start
+/// from a guess on the assembly branch wanted (a linkage has several). Returns the final
+/// max |φ_i|.
+///
+/// # Errors
+/// [`Error::InvalidArgument`] for an index out of range or fewer dependent coordinates than
+/// constraints; [`Error::NonFinite`] for a non-finite q; [`Error::NoConvergence`] where the
+/// named columns are singular (the pose cannot be closed by those coordinates there:
+/// `iterations` is then the step it stopped at) or `tolerance` is not reached in
+/// `max_iterations`.
+pub fn close_positions<M, const N: usize, const NV: usize, const NC: usize, const NU: usize>(
+    model: &M,
+    q: &mut SVector<f64, N>,
+    dependent: &[usize],
+    tolerance: f64,
+    max_iterations: usize,
+) -> Result<f64, Error>
+where
+    M: Constrained<N, NV, NC, NU>,
+{
+    let h = M::POSITION_CONSTRAINTS.len();
+    if h == 0 {
+        return Ok(0.0);
+    }
+    if dependent.iter().any(|&j| j >= N) {
+        return Err(Error::InvalidArgument {
+            what: "dependent",
+            reason: "every index must name a coordinate (below N)",
+        });
+    }
+    if dependent.len() < h {
+        return Err(Error::InvalidArgument {
+            what: "dependent",
+            reason: "name at least as many coordinates as there are position constraints",
+        });
+    }
+    if let Some(index) = q.iter().position(|x| !x.is_finite()) {
+        return Err(Error::NonFinite { input: "q", index });
+    }
+    let k = model.constants::<f64>();
+    for iteration in 0..max_iterations {
+        let phi = M::position_residual_with(&k, q);
+        let worst = phi.amax();
+        if worst <= tolerance {
+            return Ok(worst);
+        }
+        let full = M::position_jacobian_with(&k, q);
+        let j = DMatrix::from_fn(h, dependent.len(), |r, c| full[(r, dependent[c])]);
+        let Some(lambda) = (&j * j.transpose()).cholesky().map(|c| c.solve(&phi)) else {
+            return Err(Error::NoConvergence {
+                what: "closing the position constraints",
+                iterations: iteration,
+            });
+        };
+        let step = j.transpose() * lambda;
+        for (c, &index) in dependent.iter().enumerate() {
+            q[index] -= step[c];
+        }
+    }
+    let worst = M::position_residual_with(&k, q).amax();
+    if worst <= tolerance {
+        Ok(worst)
+    } else {
+        Err(Error::NoConvergence {
+            what: "closing the position constraints",
+            iterations: max_iterations,
+        })
+    }
+}

@@ -20,7 +20,7 @@ pub mod spatial;
 #[cfg(feature = "std")]
 pub mod urdf;
 
-pub use constrained::{project_positions, Actuated, Constrained};
+pub use constrained::{close_positions, project_positions, Actuated, Constrained};
 pub use error::{Error, InertiaDefect};
 pub use model::{
     Elementary, ElementaryKind, FrameArgument, JointLimit, LinkSpec, Mechanism, Model, Parameters,

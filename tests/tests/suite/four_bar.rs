@@ -3,7 +3,7 @@
 
 use wip_runtime::nalgebra::{Matrix2, SVector, Vector2};
 use wip_runtime::simulate::{ConstrainedPlant, Rk4, Simulation, Termination};
-use wip_runtime::{project_positions, Constrained, Error, Model};
+use wip_runtime::{close_positions, project_positions, Constrained, Error, Model};
 use wip_tests::{check_against_multipliers, check_reduced, reduced_rk4_step};
 
 /// Ground pivots at the origin and at (d, 0, 0); links of lengths a (crank), b (coupler), c
@@ -253,4 +253,24 @@ fn the_driver_corrects_drift_and_reports_it() {
     assert!(worst < 1e-9, "a recorded pose opens the loop by {worst:e} m");
     assert!(run.drift_corrections > 0 && run.max_position_residual > 1e-10, "{run:?}");
     assert!(run.max_position_residual < 1e-6, "drift per step {:e}", run.max_position_residual);
+}
+
+/// The reduced coordinate q₁ gives the pose: `close_positions` moving only q₂, q₃ from a guess
+/// on the branch wanted lands on the hand Newton solution (the test's own `close`), with q₁
+/// untouched; asking fewer coordinates than constraints to close the loop is an `Err`.
+#[test]
+fn the_crank_angle_gives_the_pose() {
+    for q1 in [-2.0f64, -0.4, 0.5, 1.9] {
+        let want = close(&LINKAGE, q1, (-1.0, 1.0));
+        let mut q = SVector::<f64, 3>::new(q1, -1.0, 1.0);
+        let residual = close_positions(&CRANK, &mut q, &[1, 2], 1e-13, 30).unwrap();
+        assert!(residual <= 1e-13 && q[0] == q1, "q1 = {q1}: {q}");
+        assert!((q - want).amax() < 1e-10, "q1 = {q1}: {q} vs {want}");
+    }
+    // The rocker (q₃) alone cannot close two rows.
+    let mut q = SVector::<f64, 3>::new(0.5, -1.0, 1.0);
+    assert!(matches!(
+        close_positions(&CRANK, &mut q, &[2], 1e-13, 30),
+        Err(Error::InvalidArgument { what: "dependent", .. })
+    ));
 }
