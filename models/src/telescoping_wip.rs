@@ -6,15 +6,17 @@ use wip_runtime::Model;
 /// slider's distance from the axle along the body's axis, so the system's centre of mass height
 /// changes with `s`. Coordinates (x, alpha, s); the slider is driven by a linear actuator.
 ///
-/// No `#[input]`s: the slider's actuator pushes the slider and, reversed, the body, and a force
-/// cannot take a `reaction` yet; the `wip` command types B = `[[1/r, 0], [−1, 0], [0, 1]]` (wheel
-/// torque τ with its reaction on the body, slider force).
+/// Inputs: the wheel torque τ, its reaction on the body, and the slider's actuator force, which
+/// pushes the slider out along the body's axis and, reversed at the same point, the body back:
+/// B = `[[1/r, 0], [−1, 0], [0, 1]]`.
 #[derive(Model, Clone, Debug, PartialEq)]
 #[model(coordinates(x, alpha, s), gravity = [0, 0, -g])]
 #[body(name = platform, frame = [trans_x(x)], mass = m_p)]
 #[body(name = wheels, frame = [trans_x(x), rot_y(x / r)], mass = 2 * m_w, inertia = diag(0, 2 * i_w, 0))]
 #[body(name = pendulum, parent = platform, frame = [rot_y(alpha)], mass = m, com = [0, 0, l], inertia = diag(i_m, i_m, 0))]
 #[body(name = slider, parent = pendulum, frame = [trans_z(s)], mass = m_s, inertia = diag(i_s, i_s, i_s))]
+#[input(name = tau, torque = [0, 1, 0], body = wheels, reaction = pendulum)]
+#[input(name = force, force = [0, 0, 1], body = slider, reaction = pendulum)]
 pub struct TelescopingWip {
     /// Platform mass (kg).
     pub m_p: f64,

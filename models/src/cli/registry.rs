@@ -4,8 +4,7 @@
 //! per joint, so B = I, regulated to q = 0 against gravity), `constrained!` for a model with
 //! `#[rolling]` or `#[constraint]` rows, or `unconstrained!` with a set-up function of its own (a
 //! set point, gains) like `planar_wip`. Every model's B(q) is the one it derives from its
-//! `#[input(...)]`s ([`Scenario::actuated`]); only the telescoping WIP still types its B here, as
-//! its slider force is an actuator between two bodies, which `#[input(force = ..)]` cannot say yet.
+//! `#[input(...)]`s ([`Scenario::actuated`]); none is typed here.
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -456,21 +455,10 @@ fn double_pendulum_wip(
     s
 }
 
-/// Wheel torque (N·m) and the slider's actuator force (N); the slider is held at s = 0.3 m.
-///
-/// B is typed here: the slider's actuator pushes the slider out along the body's axis and the
-/// body back (B's last column `[0, 0, 1]ᵀ`), a force with a reaction, which `#[input(force = ..)]`
-/// does not take yet (a force on the slider alone would also push the robot forward by `sin α`).
-fn telescoping_wip(
-    model: TelescopingWip,
-) -> Scenario<UnconstrainedPlant<TelescopingWip, SMatrix<f64, 3, 2>, 3, 2>, 3, 3, 2, 6> {
-    #[rustfmt::skip]
-    let b = SMatrix::<f64, 3, 2>::new(
-        1.0 / model.r, 0.0,
-        -1.0, 0.0,
-        0.0, 1.0,
-    );
-    let mut s = Scenario::unconstrained(model, b, ["tau", "force"]);
+/// Wheel torque (N·m) and the slider's actuator force (N), both from the model's `#[input]`s
+/// (the force with its reaction on the body); the slider is held at s = 0.3 m.
+fn telescoping_wip(model: TelescopingWip) -> Scenario<Driven<TelescopingWip, 3, 2>, 3, 3, 2, 6> {
+    let mut s = Scenario::actuated(model);
     s.q0 = SVector::from([0.0, 10f64.to_radians(), 0.3]);
     s.set_point = SVector::from([0.0, 0.0, 0.3]);
     s.lqr = full_lqr([1.0, 100.0, 10.0, 1.0, 1.0, 1.0], 1.0);

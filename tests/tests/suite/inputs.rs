@@ -5,7 +5,7 @@
 
 use wip_models::{
     CartPole, DoublePendulumWip, InclineWip, Pendulum, PlanarWip, Puma560, SpatialChain6,
-    ThreeLinkArm, TwoLinkArm,
+    TelescopingWip, ThreeLinkArm, TwoLinkArm,
 };
 use wip_runtime::nalgebra::{SMatrix, SVector};
 use wip_runtime::{Actuated, Parameters};
@@ -87,6 +87,21 @@ fn double_pendulum_wip_wheel_and_hip_torques() {
         0.0, 1.0,
     );
     check(&DoublePendulumWip::default(), 5, ["tau", "tau_2"], hand);
+}
+
+/// The slider's actuator is a force with a reaction (slider pushed out, body pushed back at the
+/// same point): it works on s only, whatever the tilt, and the wheel torque as for the planar
+/// WIP. Without the reaction the force would also push the robot forward by sin α, so a
+/// generated column that ignored `reaction` would fail here.
+#[test]
+fn telescoping_wip_slider_force_with_reaction() {
+    #[rustfmt::skip]
+    let hand = |m: &TelescopingWip| SMatrix::<f64, 3, 2>::new(
+        1.0 / m.r, 0.0,
+        -1.0, 0.0,
+        0.0, 1.0,
+    );
+    check(&TelescopingWip::default(), 6, ["tau", "force"], hand);
 }
 
 #[test]

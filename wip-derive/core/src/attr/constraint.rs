@@ -178,7 +178,9 @@ fn parse_axes(cx: &Ctxt, value: &syn::Expr) -> Option<Vec<usize>> {
 }
 
 /// `#[input(name = tau, torque = [0, 1, 0], body = wheel, reaction = pendulum)]` or
-/// `#[input(name = d, force = [1, 0, 0], body = chassis, point = [0, -d / 2, 0])]`.
+/// `#[input(name = d, force = [1, 0, 0], body = chassis, point = [0, -d / 2, 0])]`; a force may
+/// have a `reaction` too (an actuator between two bodies, pushing the reaction body back at the
+/// same point).
 pub fn parse_input(cx: &Ctxt, attr: &Attribute, out: &mut ConstraintsDecl) {
     let mut keys = Keys::default();
     let (mut name, mut body, mut reaction, mut point) = (None, None, None, None);
@@ -230,11 +232,6 @@ pub fn parse_input(cx: &Ctxt, attr: &Attribute, out: &mut ConstraintsDecl) {
                 attr,
                 "`point = [..]` is for forces: a torque acts on the whole body, remove `point`",
             );
-        }
-    }
-    if let Some((false, _)) = &vector {
-        if reaction.is_some() {
-            cx.error_spanned_by(attr, "`reaction = ..` is for torques between two bodies (a motor): remove it from this force");
         }
     }
     if let (Some(name), Some(body), Some((torque, vector))) = (name, body, vector) {

@@ -8,7 +8,9 @@ use crate::sym::{Poly, Sym};
 
 /// B(q): one column per input, by virtual work. A torque τ (body frame of link b) with its
 /// reaction on link r contributes `τ_w · (ω_b − ω_r)` per unit input (world angular Jacobians); a
-/// force f at point p of link b contributes `f · (v_b + ω_b × p)` (body-frame Jacobians).
+/// force f at point p of link b contributes `f · (v_b + ω_b × p)` (body-frame Jacobians), less,
+/// with a reaction on link r, `f_r · (v_r + ω_r × p_r)`: the same force reversed at the same
+/// world point, as a point of r.
 pub fn input_matrix(
     sym: &mut Sym,
     model: &Model,
@@ -46,6 +48,36 @@ pub fn input_matrix(
                 acc
             })
             .collect();
+        // For a force with a reaction: the force and its point in the reaction body's frame,
+        // f_r = R_rᵀ R_b f and p_r = R_rᵀ (o_b + R_b p − o_r).
+        let reaction_force = match (input.torque, input.reaction) {
+            (false, Some(r)) => {
+                let (rr, or) = (kin.world[r].r.clone(), kin.world[r].p.clone());
+                let ob = kin.world[input.link].p.clone();
+                let mut x = ob.to_vec();
+                for i in 0..3 {
+                    for k in 0..3 {
+                        let t = sym.mul(&rb[i][k], &point[k]);
+                        x[i] = sym.add(&x[i], &t);
+                    }
+                    x[i] = sym.sub(&x[i], &or[i]);
+                }
+                let in_r = |sym: &mut Sym, v: &[Poly]| -> Vec<Poly> {
+                    (0..3)
+                        .map(|k| {
+                            let mut acc = Poly::zero();
+                            for i in 0..3 {
+                                let t = sym.mul(&rr[i][k], &v[i]);
+                                acc = sym.add(&acc, &t);
+                            }
+                            acc
+                        })
+                        .collect()
+                };
+                Some((in_r(sym, &tw), in_r(sym, &x)))
+            }
+            _ => None,
+        };
         for j in 0..n {
             let jb = kin.jacobian_column(sym, input.link, j);
             let mut e = Poly::zero();
@@ -91,6 +123,23 @@ pub fn input_matrix(
                     let vk = sym.add(&jb[3 + k], &cross[k]);
                     let t = sym.mul(&dir[k], &vk);
                     e = sym.add(&e, &t);
+                }
+                // An actuator between two bodies (a linear motor on a slider) pushes its reaction
+                // body back at the same world point: subtract f · (velocity of that point as a
+                // point of the reaction body), both in the reaction body's frame.
+                if let Some((f_r, p_r)) = &reaction_force {
+                    let r = input.reaction.expect("reaction_force only with a reaction");
+                    let jr = kin.jacobian_column(sym, r, j);
+                    let w = &jr[..3];
+                    for k in 0..3 {
+                        let (a, b) = ((k + 1) % 3, (k + 2) % 3);
+                        let t1 = sym.mul(&w[a], &p_r[b]);
+                        let t2 = sym.mul(&w[b], &p_r[a]);
+                        let cross = sym.sub(&t1, &t2);
+                        let vk = sym.add(&jr[3 + k], &cross);
+                        let t = sym.mul(&f_r[k], &vk);
+                        e = sym.sub(&e, &t);
+                    }
                 }
             }
             col.push(e);
