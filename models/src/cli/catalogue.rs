@@ -39,6 +39,7 @@ fn source(type_name: &str) -> &'static str {
         "AsymmetricWip" => include_str!("../asymmetric_wip.rs"),
         "MobileManipulator" => include_str!("../mobile_manipulator.rs"),
         "FullWip" => include_str!("../full_wip.rs"),
+        "Upkie" => include_str!("../upkie.rs"),
         _ => "",
     }
 }

@@ -13,6 +13,7 @@ pub mod error;
 pub mod identify;
 pub mod inspect;
 pub mod latex;
+pub mod legged;
 pub mod output;
 pub mod params;
 pub mod plot;
@@ -129,6 +130,10 @@ pub struct SimulateArgs {
     /// torque on the first joint (N·m) for the arms and the pendulum.
     #[arg(long, value_name = "START,DURATION,VALUE", allow_hyphen_values = true, value_parser = push)]
     pub push: Option<Push>,
+    /// The body height a wheel-legged robot balances at, m: the hip axis above the ground
+    /// (`upkie`: default 0.30, from 0.196 to 0.359 with the default links).
+    #[arg(long, value_name = "H", value_parser = positive("--height"), allow_hyphen_values = true)]
+    pub height: Option<f64>,
     /// Record a sample every DT seconds.
     #[arg(long, value_name = "DT", default_value = "0.01", value_parser = positive("--record-every"), allow_hyphen_values = true)]
     pub record_every: f64,
@@ -654,6 +659,7 @@ fn simulate(args: &SimulateArgs) -> Result<ExitCode, CliError> {
             atol: args.atol,
             torque_limit: args.torque_limit,
             push: args.push,
+            height: args.height,
             progress: true,
         },
     };
@@ -848,6 +854,14 @@ fn summary(entry: &Entry, report: &Report) -> String {
     if t.constrained {
         let worst = t.rows.iter().fold(0.0f64, |m, r| m.max(r[r.len() - 1]));
         let _ = writeln!(out, "  constraint residual max ‖A(q) q̇‖: {worst:.2e}");
+    }
+    if report.max_position_residual > 0.0 {
+        let _ = writeln!(
+            out,
+            "  position constraints: max |φ(q)| {:.2e} after a step, {} steps projected back \
+             (drift control)",
+            report.max_position_residual, report.drift_corrections
+        );
     }
     let _ = writeln!(
         out,

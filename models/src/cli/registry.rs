@@ -23,7 +23,7 @@ use super::scenario::{full_lqr, subset_lqr, ControllerKind, Envelope, Scenario, 
 use crate::{
     AsymmetricWip, CartPole, DoublePendulumWip, FullWip, InclineWip, MobileManipulator,
     MobilePlatform, Pendulum, PlanarWip, Puma560, SpatialChain6, TelescopingWip, ThreeLinkArm,
-    TwoLinkArm,
+    TwoLinkArm, Upkie,
 };
 use wip_runtime::control::lqr;
 
@@ -67,6 +67,11 @@ pub struct Report {
     pub warnings: Vec<String>,
     /// The record interval used, s.
     pub record_every: f64,
+    /// The largest max |φ(q)| of the position constraints after a step (m or rad; before drift
+    /// control corrected it), 0 for a model without position constraints.
+    pub max_position_residual: f64,
+    /// How many steps drift control corrected.
+    pub drift_corrections: usize,
 }
 
 /// One model of the registry.
@@ -93,6 +98,9 @@ pub struct Entry {
     pub equations: fn(bool) -> String,
     /// Its generated dynamics against the reference algorithms on this many samples.
     pub agreement: fn(usize) -> Agreement,
+    /// The body height it balances at without `--height`, m, for the wheel-legged robots;
+    /// `None` for the models that take no commanded height.
+    pub height: Option<f64>,
 }
 
 /// A model with its own unconstrained set-up function.
@@ -106,9 +114,13 @@ macro_rules! unconstrained {
             description: $description,
             parameters: <$ty as Parameters>::PARAMETERS,
             parameter_docs: || super::catalogue::parameters::<$ty>(stringify!($ty)),
-            simulate: |request| run_entry($name, request, $setup),
+            simulate: |request| {
+                refuse_height($name, request)?;
+                run_entry($name, request, |m| Ok($setup(m)))
+            },
             equations: equations::<$ty, $n>,
             agreement: agreement::<$ty, $n>,
+            height: None,
         }
     };
 }
@@ -131,9 +143,36 @@ macro_rules! constrained {
             description: $description,
             parameters: <$ty as Parameters>::PARAMETERS,
             parameter_docs: || super::catalogue::parameters::<$ty>(stringify!($ty)),
-            simulate: |request| run_entry($name, request, $setup),
+            simulate: |request| {
+                refuse_height($name, request)?;
+                run_entry($name, request, |m| Ok($setup(m)))
+            },
             equations: constrained_equations::<$ty, $n, $nv, $nc, $nu>,
             agreement: constrained_agreement::<$ty, $n, $nv, $nc, $nu>,
+            height: None,
+        }
+    };
+}
+
+/// A wheel-legged robot: a constrained model whose set-up takes the commanded body height
+/// (`--height`, m; `$height` without it).
+macro_rules! wheel_legged {
+    ($name:literal, $ty:ident, [$n:literal, $nv:literal, $nc:literal, $nu:literal], $setup:path, $height:literal, $description:literal) => {
+        Entry {
+            name: $name,
+            type_name: stringify!($ty),
+            coordinates: $n,
+            velocities: $nv,
+            description: $description,
+            parameters: <$ty as Parameters>::PARAMETERS,
+            parameter_docs: || super::catalogue::parameters::<$ty>(stringify!($ty)),
+            simulate: |request| {
+                let height = request.settings.height.unwrap_or($height);
+                run_entry($name, request, |m| $setup(m, height))
+            },
+            equations: constrained_equations::<$ty, $n, $nv, $nc, $nu>,
+            agreement: constrained_agreement::<$ty, $n, $nv, $nc, $nu>,
+            height: Some($height),
         }
     };
 }
@@ -168,6 +207,8 @@ pub static MODELS: &[Entry] = &[
         "full WIP with a two-link arm on top; inputs: wheel torques τ_r, τ_l, arm torques τ_1, τ_2; default: LQR, |τ| ≤ 5 N·m"),
     constrained!("full-wip", FullWip, [6, 3, 3, 4], full_wip,
         "full spatial WIP (Sect. 3.3.6), ν = (v, ω, α̇); inputs: wheel torques τ_r, τ_l (controlled), forces d_r, d_l (disturbances); default: LQR, |τ| ≤ 1 N·m"),
+    wheel_legged!("upkie", Upkie, [9, 5, 4, 6], super::legged::upkie, 0.3,
+        "Upkie-like wheel-legged robot, planar: body on two hip–knee legs with wheels; inputs: hip, knee, wheel torques per leg; LQR on the constraint manifold holds the body at --height (default 0.30 m, 0.196–0.359 m) from a 5.7° tilt; --push: a pitch torque about the contact (N·m); default: LQR, |τ| ≤ 16 N·m"),
 ];
 
 /// The entry called `name` (case, `-` and `_` ignored, the Rust type name also accepted).
@@ -232,12 +273,29 @@ fn state<const R: usize>(
     Ok(SVector::from_column_slice(values))
 }
 
+/// `--height` commands the body height of a wheel-legged robot; any other model refuses it.
+fn refuse_height(name: &str, request: &Request) -> Result<(), CliError> {
+    match request.settings.height {
+        Some(h) => {
+            let legged: Vec<&str> =
+                MODELS.iter().filter(|e| e.height.is_some()).map(|e| e.name).collect();
+            Err(CliError::input(format!(
+                "--height {h}: {name} has no commanded body height (only the wheel-legged \
+                 models do: {})",
+                legged.join(", ")
+            )))
+        }
+        None => Ok(()),
+    }
+}
+
 /// Builds the model from its defaults and the request's parameters, checks them, sets it up
-/// with `setup`, runs it and names the result.
+/// with `setup` (which refuses a commanded height it cannot stand at), runs it and names the
+/// result.
 fn run_entry<M, P, const NQ: usize, const NV: usize, const NU: usize, const NX: usize>(
     name: &'static str,
     request: &Request,
-    setup: fn(M) -> Scenario<P, NQ, NV, NU, NX>,
+    setup: impl FnOnce(M) -> Result<Scenario<P, NQ, NV, NU, NX>, CliError>,
 ) -> Result<Report, CliError>
 where
     M: Model<NQ> + Parameters + Default,
@@ -250,7 +308,7 @@ where
         M::PARAMETERS.iter().enumerate().map(|(i, p)| (*p, model.parameter(i))).collect();
     // The set-up designs nothing (the controllers are designed when the run starts), so the
     // ranges, which depend on whether the model balances, are checked before any design.
-    let scenario = setup(model);
+    let scenario = setup(model)?;
     check_ranges(&values, name, scenario.tilt.is_some(), &request.assignments)?;
     let q0 = match &request.q0 {
         Some(values) => state("--q0", "coordinates", name, &scenario.coordinates, values)?,
@@ -278,6 +336,8 @@ where
         diverged: outcome.diverged,
         warnings: outcome.warnings,
         record_every: request.settings.record_every,
+        max_position_residual: outcome.run.max_position_residual,
+        drift_corrections: outcome.run.drift_corrections,
         trajectory: scenario.trajectory(name, &outcome.run, request.settings.push),
         termination: outcome.run.termination,
         stats: outcome.run.stats,

@@ -144,6 +144,8 @@ pub struct Settings {
     pub torque_limit: Option<f64>,
     /// A push, if any.
     pub push: Option<Push>,
+    /// The commanded body height of a wheel-legged robot, m; `None` takes the model's default.
+    pub height: Option<f64>,
     /// Draw a progress bar on stderr (only when it is a terminal).
     pub progress: bool,
 }
@@ -161,6 +163,7 @@ impl Default for Settings {
             atol: None,
             torque_limit: None,
             push: None,
+            height: None,
             progress: false,
         }
     }
@@ -212,6 +215,10 @@ pub(crate) struct Scenario<P, const NQ: usize, const NV: usize, const NU: usize,
     pub(crate) tilt: Option<usize>,
     /// Where the tilt may go.
     pub(crate) envelope: Envelope,
+    /// Whether the controllers' equilibrium solves for the tilt (see `equilibrium`); `false`
+    /// when the set point is an equilibrium already, found on the constraint manifold (the
+    /// wheel-legged robots, whose tilt cannot move alone without leaving it).
+    pub(crate) solve_tilt: bool,
     /// The forces of a push of magnitude `value`.
     pub(crate) push: fn(f64) -> Forces<NV, NU>,
     pub(crate) residual: Option<StateFn<NQ, NV, f64>>,
@@ -304,6 +311,7 @@ where
             unit: "N·m",
             tilt: None,
             envelope: Envelope::UPRIGHT,
+            solve_tilt: true,
             push: push_first,
             residual: None,
             midpoint: Some(|simulation, step| simulation.run(&mut ImplicitMidpoint::new(step))),
@@ -369,6 +377,7 @@ where
             unit: "N·m",
             tilt: None,
             envelope: Envelope::UPRIGHT,
+            solve_tilt: true,
             push: push_first,
             residual: Some(Box::new(move |q, v| {
                 (constraints.constraint_matrix(q) * (constraints.null_space_basis(q) * v)).norm()
@@ -412,7 +421,7 @@ where
     fn equilibrium(&self) -> Result<(SVector<f64, NQ>, SVector<f64, NU>), Error> {
         let mut q = self.set_point;
         let mut u = self.holding_input(&q)?;
-        let Some(tilt) = self.tilt else { return Ok((q, u)) };
+        let Some(tilt) = self.tilt.filter(|_| self.solve_tilt) else { return Ok((q, u)) };
         let controlled: Vec<usize> = (0..NU).filter(|&j| self.controlled[j]).collect();
         for _ in 0..50 {
             let lin = linearize::<P, NQ, NV, NU, NX>(&self.plant, &q, &SVector::zeros(), &u)?;
