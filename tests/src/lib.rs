@@ -1,4 +1,4 @@
-//! Support for the cross-crate tests in `tests/`: a seeded random source and the structural checks
+//! Support for the cross-crate tests in `tests/`: seeded random samples and the structural checks
 //! every generated model must pass, each against an independent computation (finite differences of
 //! the generated M and P, or the closed-form identities of the chapter's Sect. 3.3.5).
 #![warn(missing_docs)]
@@ -9,33 +9,18 @@ use wip_runtime::nalgebra::{DMatrix, SMatrix, SVector};
 use wip_runtime::reference::{self, ReferenceWorkspace};
 use wip_runtime::{Constrained, Model};
 
-/// A small deterministic random source (SplitMix64), so every test sees the same samples.
-#[derive(Clone, Debug)]
-pub struct Rng(u64);
+/// The workspace's seeded random generator (SplitMix64, `wip-rng`), so every test sees the same
+/// samples.
+pub use wip_rng::Rng;
 
-impl Rng {
-    /// A source with a fixed seed.
-    pub fn new(seed: u64) -> Rng {
-        Rng(seed)
-    }
+/// [`Rng`] samples as the nalgebra vectors the tests compare.
+pub trait SampleVector {
+    /// A vector with entries uniform in [−a, a), drawn in index order.
+    fn vector<const N: usize>(&mut self, a: f64) -> SVector<f64, N>;
+}
 
-    /// Uniform in [0, 1).
-    pub fn unit(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    /// Uniform in [lo, hi).
-    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-
-    /// A vector with entries uniform in [−a, a).
-    pub fn vector<const N: usize>(&mut self, a: f64) -> SVector<f64, N> {
+impl SampleVector for Rng {
+    fn vector<const N: usize>(&mut self, a: f64) -> SVector<f64, N> {
         SVector::from_fn(|_, _| self.uniform(-a, a))
     }
 }
@@ -143,8 +128,8 @@ pub fn structure<M: Model<N>, const N: usize>(
         let c_from =
             SMatrix::<f64, N, N>::from_fn(|k, j| (0..N).map(|i| ch[i][j][k] * qd[i]).sum());
         s.christoffel_consistency = s.christoffel_consistency.max(rel_err(&c_from, &c));
-        let nle_ref = reference::coriolis_plus_gravity(model, &mut ws, &q, &qd);
-        let g_ref = reference::gravity_torque(model, &mut ws, &q);
+        let nle_ref = reference::nonlinear_effects(model, &mut ws, &q, &qd);
+        let g_ref = reference::gravity(model, &mut ws, &q);
         let dp = rel_err(&prepared.mass_matrix(&q), &m_ref)
             .max(rel_err(&(prepared.coriolis_vector(&q, &qd) + prepared.gravity(&q)), &nle_ref))
             .max(rel_err(&prepared.nonlinear_effects(&q, &qd), &nle_ref))
@@ -198,9 +183,9 @@ pub fn compare_with_reference<M: Model<N>, const N: usize>(
         worst[0] = worst[0].max(rel_err(&m, &reference::mass_matrix(model, &mut ws, &q)));
         let nle = model.coriolis_vector(&q, &qd) + model.gravity(&q);
         worst[1] =
-            worst[1].max(rel_err(&nle, &reference::coriolis_plus_gravity(model, &mut ws, &q, &qd)));
-        worst[2] = worst[2]
-            .max(rel_err(&model.gravity(&q), &reference::gravity_torque(model, &mut ws, &q)));
+            worst[1].max(rel_err(&nle, &reference::nonlinear_effects(model, &mut ws, &q, &qd)));
+        worst[2] =
+            worst[2].max(rel_err(&model.gravity(&q), &reference::gravity(model, &mut ws, &q)));
         let tau = m * qdd + nle;
         worst[3] = worst[3]
             .max(rel_err(&tau, &reference::inverse_dynamics(model, &mut ws, &q, &qd, &qdd)));
@@ -211,7 +196,7 @@ pub fn compare_with_reference<M: Model<N>, const N: usize>(
         // The one-call form, whichever derivation the macro emitted for it.
         let combined = model.nonlinear_effects(&q, &qd);
         worst[5] = worst[5]
-            .max(rel_err(&combined, &reference::coriolis_plus_gravity(model, &mut ws, &q, &qd)));
+            .max(rel_err(&combined, &reference::nonlinear_effects(model, &mut ws, &q, &qd)));
         let qdd_ref = reference::try_forward_dynamics(model, &mut ws, &q, &qd, &tau)
             .expect("M is positive definite at every sample");
         let qdd_gen = model.try_forward_dynamics(&q, &qd, &tau).expect("finite forward dynamics");
@@ -345,4 +330,90 @@ pub fn check_reduced<M, const N: usize, const NV: usize, const NC: usize, const 
         );
     }
     assert_eq!(accepted, 50, "{}: too few poses away from S(q)'s singular set", M::NAME);
+}
+
+/// The reduced dynamics against the unreduced ones with constraint forces, by the runtime's
+/// reference algorithms: at seeded random (q, ν, u), with q̇ = S ν,
+///
+///   M q̈ − Aᵀ λ = B u − h(q, q̇),   A q̈ = −Ȧ q̇,
+///
+/// (M from the reference CRBA, h from the reference RNEA at q̈ = 0, Ȧ q̇ exactly by a dual-number
+/// derivative of the generated A along q̇) solved for q̈ and the multipliers λ, must give the
+/// q̈ = S ν̇ + Ṡ ν of the reduced equations M̄ ν̇ = B̄ u − (C̄ν + Ḡ), to 1e-9 relative. This
+/// checks S, Ṡ and the reduced forms against physics that knows nothing of S: only A, B and the
+/// links enter. Returns the largest |λ| met (the constraint forces are not zero in general, so
+/// a caller can assert the check exercised them).
+pub fn check_against_multipliers<
+    M,
+    const N: usize,
+    const NV: usize,
+    const NC: usize,
+    const NU: usize,
+>(
+    model: &M,
+    seed: u64,
+) -> f64
+where
+    M: Constrained<N, NV, NC, NU>,
+{
+    use wip_runtime::linearize::Dual64;
+    let mut rng = Rng::new(seed);
+    let mut ws = ReferenceWorkspace::<f64, N>::new::<M>();
+    let (mut accepted, mut largest_force) = (0, 0.0f64);
+    for _ in 0..400 {
+        if accepted == 20 {
+            break;
+        }
+        let q: SVector<f64, N> = rng.vector(2.0);
+        let nu: SVector<f64, NV> = rng.vector(1.5);
+        let u: SVector<f64, NU> = rng.vector(1.0);
+        let s = model.null_space_basis(&q);
+        if M::NULL_SPACE_SINGULAR.is_some() && max_abs(&s) > 20.0 {
+            continue; // near S's singular set the comparison measures conditioning
+        }
+        accepted += 1;
+        let qd = s * nu;
+        // Ȧ q̇ = (d/dε) A(q + ε q̇) q̇ at ε = 0.
+        let q_dual = SVector::<Dual64, N>::from_fn(|i, _| Dual64::new(q[i], qd[i]));
+        let a_dual = model.constraint_matrix(&q_dual);
+        let a = a_dual.map(|x| x.re);
+        let a_rate_qd = a_dual.map(|x| x.eps) * qd;
+        let m = reference::mass_matrix(model, &mut ws, &q);
+        let h = reference::inverse_dynamics(model, &mut ws, &q, &qd, &SVector::zeros());
+        let rhs_force = model.input_matrix(&q) * u - h;
+        // KKT system [M −Aᵀ; A 0] [q̈; λ] = [B u − h; −Ȧ q̇].
+        let size = N + NC;
+        let mut kkt = DMatrix::<f64>::zeros(size, size);
+        let mut rhs = wip_runtime::nalgebra::DVector::<f64>::zeros(size);
+        for i in 0..N {
+            for j in 0..N {
+                kkt[(i, j)] = m[(i, j)];
+            }
+            for r in 0..NC {
+                kkt[(i, N + r)] = -a[(r, i)];
+                kkt[(N + r, i)] = a[(r, i)];
+            }
+            rhs[i] = rhs_force[i];
+        }
+        for r in 0..NC {
+            rhs[N + r] = -a_rate_qd[r];
+        }
+        let solution = kkt.lu().solve(&rhs).expect("KKT matrix regular where A has full rank");
+        let qdd_kkt = SVector::<f64, N>::from_fn(|i, _| solution[i]);
+        let lambda_max = (0..NC).map(|r| solution[N + r].abs()).fold(0.0, f64::max);
+        largest_force = largest_force.max(lambda_max);
+
+        let rhs_reduced =
+            model.reduced_input_matrix(&q) * u - model.reduced_nonlinear_effects(&q, &nu);
+        let nud = model.reduced_mass_matrix(&q).cholesky().expect("M̄ SPD").solve(&rhs_reduced);
+        let qdd_reduced = s * nud + model.null_space_basis_rate(&q, &qd) * nu;
+        let err = max_abs(&(qdd_reduced - qdd_kkt)) / max_abs(&qdd_kkt).max(1.0);
+        assert!(
+            err < 1e-9,
+            "{}: reduced q̈ = {qdd_reduced} differs from the multiplier solution {qdd_kkt} by {err:e} at q = {q}",
+            M::NAME
+        );
+    }
+    assert_eq!(accepted, 20, "{}: too few poses away from S(q)'s singular set", M::NAME);
+    largest_force
 }

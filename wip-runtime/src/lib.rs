@@ -1,11 +1,11 @@
-//! Runtime of **wip**: the [`Model`] trait that `#[derive(Model)]` implements, the static link
-//! description the generated code exposes, and numerical reference algorithms to check it.
+//! Runtime of **wip**: the traits that `#[derive(Model)]` implements, [`Mechanism`] (the
+//! kinematic description: links, frames, inertias, gravity) and [`Model`] (the closed-form
+//! dynamics), the static link description the generated code exposes, and numerical reference
+//! algorithms that check the dynamics from the description alone.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![warn(missing_docs)]
 
 mod constrained;
-#[cfg(feature = "std")]
-mod constrained_plant;
 pub mod control;
 mod error;
 #[cfg(feature = "std")]
@@ -21,17 +21,19 @@ pub mod spatial;
 pub mod urdf;
 
 pub use constrained::{project_positions, Actuated, Constrained};
-#[cfg(feature = "std")]
-pub use constrained_plant::ConstrainedPlant;
 pub use error::{Error, InertiaDefect};
 pub use model::{
-    Elementary, ElementaryKind, FrameArgument, JointLimit, LinkSpec, Model, Parameters, Prepared,
-    Scalar,
+    Elementary, ElementaryKind, FrameArgument, JointLimit, LinkSpec, Mechanism, Model, Parameters,
+    Prepared, Scalar,
 };
 #[cfg(feature = "std")]
 pub use physical::check_physical;
 pub use physical::{check_pseudo_inertia, PHYSICAL_TOLERANCE};
 pub use regressor::{ReducedRegressor, Regressor};
+/// Also here, where it lived before the plants were gathered in [`simulate`], so that
+/// `use wip_runtime::ConstrainedPlant` keeps compiling.
+#[cfg(feature = "std")]
+pub use simulate::ConstrainedPlant;
 pub use wip_derive::Model;
 
 /// The workspace's README, so that its example (section "Example") is compiled and run by

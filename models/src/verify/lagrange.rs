@@ -11,7 +11,7 @@ use wip_runtime::nalgebra::{Matrix3, Matrix4, SMatrix, SVector, Vector3, Vector4
 use wip_runtime::reference::{self, ReferenceWorkspace};
 use wip_runtime::Model;
 
-use super::numeric::{rel, rel_all, Rng, EXACT, FD, STEP};
+use super::numeric::{rel, rel_all, Rng, SampleVector, EXACT, FD, STEP};
 use super::report::Row;
 use crate::{FullWip, PlanarWip, Puma560, TwoLinkArm};
 
@@ -137,7 +137,7 @@ fn evaluate<M: Model<N>, const N: usize>(model: &M, count: usize, seed: u64) -> 
         w.p_corrected = w.p_corrected.max((dp_gen + dp_ch).abs() / scale_p);
         // 3.42 / 3.59 against the RNEA, and 3.39 (the inertial part).
         let tau_ref = reference::inverse_dynamics(model, &mut ws, &q, &qd, &qdd);
-        let g_ref = reference::gravity_torque(model, &mut ws, &q);
+        let g_ref = reference::gravity(model, &mut ws, &q);
         let tau_gen = m_gen * qdd + model.nonlinear_effects(&q, &qd);
         w.lagrange = w.lagrange.max(rel_all(&tau_gen, &tau_ref));
         w.inertial = w

@@ -33,9 +33,10 @@ use std::collections::BTreeMap;
 use super::constraints::{substitute_velocities, ConstrainedDynamics};
 use super::kinematics::Kinematics;
 use super::{christoffel, gravity, mass_matrix, recursive, FrameArgument, PseudoInertia};
+use crate::dynamics::lower::LowerExpr;
 use crate::model::Model;
 use crate::sym::eval::Env;
-use crate::sym::{Angle, Atom, Mono, Poly, Rational, Sym};
+use crate::sym::{Angle, Atom, Limits, Mono, Poly, Rational, Sym};
 
 /// Names of the ten standard parameters of a link, in order.
 pub const STANDARD: [&str; 10] =
@@ -150,9 +151,7 @@ pub fn regressor(
     // The energy model gives the same regrouping exactly (see [`recursive_regressor`]) and, being
     // derived without shared intermediates, misses none; Y's own elimination is the fallback.
     let known = constrained.is_none().then(|| {
-        let mut esym = Sym::new();
-        esym.inline_limit = usize::MAX;
-        esym.term_cap = ENERGY_TERM_CAP;
+        let mut esym = Sym::with_limits(ENERGY_LIMITS);
         energy_base(&mut esym, sym, model, nl, n)
     });
     let full = linear_form_with(sym, ym, yc, yg, n, 0, n_fields, known.flatten());
@@ -258,18 +257,15 @@ pub fn recursive_regressor(
     let units: Vec<Vec<PseudoInertia>> = (0..j_fields.len())
         .map(|_| (0..10).map(|i| unit_pseudo_inertia(sym, i)).collect())
         .collect();
-    let inline_limit = sym.inline_limit;
-    sym.inline_limit = 1;
-    let columns =
-        recursive::regressor_columns(sym, model, kin, frame_arguments, &units, gravity_vector, n);
-    sym.inline_limit = inline_limit;
+    let stepwise = Limits { inline: 1, ..sym.limits() };
+    let columns = sym.scoped(stepwise, |sym| {
+        recursive::regressor_columns(sym, model, kin, frame_arguments, &units, gravity_vector, n)
+    });
 
     // The energy model, expanded without any shared intermediate: inside one, sin² + cos² = 1
     // could not cancel against the terms outside it, and an energy that does not depend on a
     // joint would still seem to.
-    let mut esym = Sym::new();
-    esym.inline_limit = usize::MAX;
-    esym.term_cap = ENERGY_TERM_CAP;
+    let mut esym = Sym::with_limits(ENERGY_LIMITS);
     let energy =
         if expand_energy { energy_base(&mut esym, sym, model, j_fields.len(), n) } else { None };
     let (base, unidentifiable) = match energy {
@@ -298,6 +294,10 @@ pub fn recursive_regressor(
 /// Largest polynomial the expanded energy model may build (see [`Sym::term_cap`]).
 const ENERGY_TERM_CAP: usize = 20_000;
 
+/// The energy model's limits: everything expanded (no shared intermediate), so sin² + cos² = 1
+/// cancels everywhere, and capped at [`ENERGY_TERM_CAP`].
+const ENERGY_LIMITS: Limits = Limits { inline: usize::MAX, term_cap: ENERGY_TERM_CAP };
+
 /// The base parameters (coefficients carried into `sym`) and the zero columns from the links'
 /// energies, derived expanded in `esym`; `None` when they exceed its term cap.
 fn energy_base(
@@ -314,7 +314,7 @@ fn energy_base(
     }
     let mut eg: [Poly; 3] = Default::default();
     for (g, e) in eg.iter_mut().zip(&model.gravity) {
-        *g = esym.from_expr(e)?;
+        *g = esym.lower_expr(e)?;
     }
     let zero: Vec<PseudoInertia> = vec![Default::default(); nl];
     let half = Rational::new(1, 2)?;
@@ -632,11 +632,10 @@ fn parameter_reciprocal(sym: &mut Sym, p: &Poly) -> Option<Poly> {
 pub fn group(sym: &mut Sym, cols: &[Vec<Poly>]) -> (Vec<BaseParameter>, Vec<usize>) {
     // Fraction-free steps multiply whole columns by sums, which can grow without bound; past a
     // cap they are abandoned for the elimination without them.
-    let (cap, exceeded) = (sym.term_cap, sym.exceeded());
-    sym.term_cap = cap.min(FRACTION_FREE_TERM_CAP);
-    let found = group_with(sym, cols, true);
+    let (outer, exceeded) = (sym.limits(), sym.exceeded());
+    let capped = Limits { term_cap: outer.term_cap.min(FRACTION_FREE_TERM_CAP), ..outer };
+    let found = sym.scoped(capped, |sym| group_with(sym, cols, true));
     let grew = !exceeded && sym.exceeded();
-    sym.term_cap = cap;
     if grew {
         sym.clear_exceeded();
         return group_with(sym, cols, false);
@@ -774,15 +773,12 @@ fn sample_columns(
     rows
 }
 
-/// The seeded xorshift stream, uniform in [0, 1), that the numerical checks sample with.
+/// The seeded stream, uniform in [0, 1), that the numerical checks sample with: the workspace's
+/// one generator (`wip-rng`) from a fixed seed, so the same columns are found dependent on every
+/// build and the generated code does not change from one build to the next.
 fn uniform_sampler() -> impl FnMut() -> f64 {
-    let mut state = 0x9e37_79b9_7f4a_7c15u64;
-    move || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    }
+    let mut rng = wip_rng::Rng::new(0x9e37_79b9_7f4a_7c15);
+    move || rng.unit()
 }
 
 /// Columns (indices into each row) that lie in the span of the columns before them, by

@@ -31,7 +31,7 @@ use wip_models::Puma560;
 use wip_runtime::nalgebra::{SMatrix, SVector};
 use wip_runtime::reference::{self, ReferenceWorkspace};
 use wip_runtime::Model;
-use wip_tests::{max_abs, rel_err, structure, Rng};
+use wip_tests::{max_abs, rel_err, structure, Rng, SampleVector};
 
 type Vector6 = SVector<f64, 6>;
 type Matrix6 = SMatrix<f64, 6, 6>;
@@ -284,8 +284,8 @@ fn against_reference(
 ) -> f64 {
     let m = rel_err(&p.mass_matrix(q), &reference::mass_matrix(p, ws, q));
     let nle = p.coriolis_vector(q, qd) + p.gravity(q);
-    let bias = rel_err(&nle, &reference::coriolis_plus_gravity(p, ws, q, qd));
-    let g = rel_err(&p.gravity(q), &reference::gravity_torque(p, ws, q));
+    let bias = rel_err(&nle, &reference::nonlinear_effects(p, ws, q, qd));
+    let g = rel_err(&p.gravity(q), &reference::gravity(p, ws, q));
     m.max(bias).max(g)
 }
 

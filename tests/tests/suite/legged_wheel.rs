@@ -5,7 +5,7 @@
 use wip_runtime::nalgebra::SVector;
 use wip_runtime::reference::{self, ReferenceWorkspace};
 use wip_runtime::{Constrained, Model};
-use wip_tests::{check_reduced, reduced_rk4_step};
+use wip_tests::{check_against_multipliers, check_reduced, reduced_rk4_step};
 
 /// Body at (x, z) pitching by φ; the leg slides along the body's −z by s; the wheel spins by θ
 /// about the leg's y axis and rolls on the ground. ν = (φ̇, ṡ, θ̇).
@@ -75,9 +75,11 @@ fn the_ground_contact_row_is_holonomic() {
 #[test]
 fn reduced_dynamics_hold_their_identities() {
     check_reduced(&robot(), 0x1e9);
+    // Rolling and ground contact carry real forces (the wheel's weight among them).
+    assert!(check_against_multipliers(&robot(), 0x1ea) > 1e-2);
 }
 
-/// RK4 on the reduced dynamics, unforced from a leaning, extending start: K + P is conserved and
+/// RK4 on the reduced dynamics for 10 s, unforced from a leaning, extending start: K + P is conserved and
 /// the wheel's contact point (from the reference kinematics, independent of S) stays on the
 /// ground without slipping.
 #[test]
@@ -92,9 +94,10 @@ fn an_unforced_run_keeps_contact_and_energy() {
     };
     let e0 = energy(&q, &nu);
     let mut ws = ReferenceWorkspace::<f64, 5>::new::<LeggedWheel>();
-    let dt = 5e-4;
+    // 10 s at 1 ms: the ground contact is kept by q̇ = S ν alone (no drift control here).
+    let dt = 1e-3;
     let mut worst_height = 0.0f64;
-    for _ in 0..1000 {
+    for _ in 0..10_000 {
         reduced_rk4_step(&p, (&mut q, &mut nu), &SVector::<f64, 1>::zeros(), dt);
         reference::forward_kinematics(&p, &mut ws, &q);
         let centre = ws.link_transform(2).fixed_view::<3, 1>(0, 3).into_owned();

@@ -4,8 +4,8 @@
 use wip_models::{FullWip, UrdfWip};
 use wip_runtime::nalgebra::{DMatrix, DVector, SMatrix, SVector};
 use wip_runtime::urdf::UrdfRobot;
-use wip_runtime::{Constrained, ElementaryKind, JointLimit, Model};
-use wip_tests::{assert_agrees, rel_err, Rng};
+use wip_runtime::{Constrained, ElementaryKind, JointLimit, Mechanism, Model};
+use wip_tests::{assert_agrees, rel_err, Rng, SampleVector};
 
 /// Real robots from `example-robot-data` (see `data/urdf/README.md`).
 #[derive(Model, Clone, Copy, Debug, Default)]
@@ -187,6 +187,19 @@ fn urdf_wip_derives_what_the_attribute_model_derives() {
     let limited: Vec<usize> = UrdfWip::JOINT_LIMITS.iter().map(|l| l.coordinate).collect();
     assert_eq!(limited, [4, 5]);
     assert!(UrdfWip::JOINT_LIMITS.iter().all(|l| l.effort == 2.5 && l.lower == f64::NEG_INFINITY));
+}
+
+/// The attribute model `FullWip` (from `models/descriptions/full_wip.rs`) against the runtime's
+/// loader reading `models/urdf/full_wip.urdf`: a path that shares nothing with the generated
+/// code (its own parser, rotation matrices, CRBA/RNEA), so a fault in lowering the attributes'
+/// frames or assembling their pseudo-inertias, which the reference algorithms would inherit
+/// through `frame_arguments`/`pseudo_inertias`, shows here. The base's constant height is left
+/// out: it shifts P by a constant and nothing else.
+#[test]
+fn the_attribute_full_wip_agrees_with_the_loader_on_its_urdf() {
+    use ElementaryKind::{Rotation, Translation};
+    let base = [(Translation, 0, "x"), (Translation, 1, "y"), (Rotation, 2, "theta")];
+    agrees_with_loader(&full_wip(), &loader("../models/urdf/full_wip.urdf", &base), 0x0f0);
 }
 
 /// The UR5 with the forearm's mass a field: the rest of the file's numbers stay folded.
