@@ -115,7 +115,6 @@ impl Weight for Upkie {
     }
 }
 
-
 /// The heights (m) at which the Upkie's hips can stand: the legs between 40 % and 88 % of their
 /// full length (at 0.365 m, 90 %, the run from the tilted start diverges: the legs near the
 /// straight, singular pose).
@@ -208,12 +207,11 @@ where
         }
         let mut p = SMatrix::<f64, NR, NX>::zeros();
         for (i, name) in M::VELOCITIES.iter().enumerate() {
-            let j = M::COORDINATES.iter().position(|c| c == name).ok_or(
-                Error::InvalidArgument {
+            let j =
+                M::COORDINATES.iter().position(|c| c == name).ok_or(Error::InvalidArgument {
                     what: "velocities",
                     reason: "each independent velocity must be a coordinate's rate",
-                },
-            )?;
+                })?;
             p[(i, j)] = 1.0;
             p[(NV + i, N + i)] = 1.0;
         }

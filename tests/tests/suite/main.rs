@@ -20,3 +20,4 @@ mod structure;
 mod three_link_arm;
 mod urdf;
 mod variants;
+mod wheel_legged;

@@ -11,7 +11,7 @@ use wip_runtime::nalgebra::{SMatrix, SVector};
 use wip_runtime::reference::{self, ReferenceWorkspace};
 use wip_runtime::simulate::{Rk4, Simulation, Termination};
 use wip_runtime::{Constrained, ConstrainedPlant, Error, Model};
-use wip_tests::{check_reduced, reduced_rk4_step, Rng};
+use wip_tests::{check_against_multipliers, check_reduced, reduced_rk4_step, Rng, SampleVector};
 
 type Dims = (SVector<f64, 9>, SVector<f64, 5>);
 
@@ -32,7 +32,8 @@ fn wheel_functions(p: &Upkie, q: &SVector<f64, 9>) -> [f64; 4] {
         // rot_y(φ) maps the frame's x axis to (cos φ, 0, −sin φ).
         let pitch = (-t[(2, 0)]).atan2(t[(0, 0)]);
         out[k] = t[(2, 3)] - p.r;
-        out[2 + k] = t[(0, 3)] - p.r * unwrap_near(pitch, q[2] + q[3 + 3 * k] + q[4 + 3 * k] + q[5 + 3 * k]);
+        out[2 + k] =
+            t[(0, 3)] - p.r * unwrap_near(pitch, q[2] + q[3 + 3 * k] + q[4 + 3 * k] + q[5 + 3 * k]);
     }
     out
 }
@@ -105,7 +106,7 @@ fn reduced_dynamics_hold_their_identities() {
 
 #[test]
 fn reduced_dynamics_agree_with_the_multiplier_solution() {
-    let largest = wip_tests::check_against_multipliers(&Upkie::default(), 0x0b1f);
+    let largest = check_against_multipliers(&Upkie::default(), 0x0b1f);
     assert!(largest > 1.0, "the constraint forces were not exercised (max |λ| = {largest})");
 }
 
@@ -175,22 +176,26 @@ fn an_unforced_run_conserves_energy_and_keeps_contact() {
     assert!(p.null_space_determinant(&q).abs() > 1e-4, "the run neared the singular pose");
 }
 
-/// The simulation driver with drift control at a coarse step (RK4, 20 ms, gravity off): every
-/// recorded pose keeps the wheels on the ground to 1e-9 m, the run reports the corrections it
-/// made, and energy stays within the integrator's error.
+/// The simulation driver with drift control at a coarse step (RK4, 10 ms, gravity off, 10 s):
+/// every recorded pose keeps the wheels on the ground to 1e-9 m, the run reports the corrections
+/// it made, and K stays within the integrator's error.
 #[test]
 fn drift_control_keeps_the_wheels_on_the_ground() {
     let p = Upkie { g: 0.0, ..Upkie::default() };
-    let plant: ConstrainedPlant<Upkie, 9, 5, 4, 6> = ConstrainedPlant::new(p.clone());
+    let mut plant: ConstrainedPlant<Upkie, 9, 5, 4, 6> = ConstrainedPlant::new(p.clone());
+    // RK4 at 10 ms drifts by 3e-11 m in 10 s here, below the default 1e-10: a tighter tolerance
+    // makes the projection act.
+    plant.drift_tolerance = Some(1e-12);
     let start = upkie_standing(&Upkie::default(), 0.3).unwrap();
-    let nu = SVector::<f64, 5>::new(0.3, -0.4, 0.6, 0.3, 2.0);
+    let nu = SVector::<f64, 5>::new(0.2, -0.3, 0.4, 0.2, 2.0);
     let sim = Simulation::new(&plant, start, nu).until(10.0).record_every(0.1);
-    let run = sim.run(&mut Rk4::new(2e-2)).unwrap();
+    let run = sim.run(&mut Rk4::new(1e-2)).unwrap();
     assert_eq!(run.termination, Termination::Completed);
     let worst = run.samples.iter().map(|s| p.position_residual(&s.q).amax()).fold(0.0, f64::max);
     assert!(worst < 1e-9, "a recorded pose lifts a wheel by {worst:e} m");
-    assert!(run.drift_corrections > 0 && run.max_position_residual > 1e-10, "{run:?}");
-    assert!(run.relative_energy_drift() < 1e-4, "K: {:e}", run.relative_energy_drift());
+    assert!(run.drift_corrections > 0, "no step was projected");
+    assert!(run.max_position_residual < 1e-10, "drift per step {:e}", run.max_position_residual);
+    assert!(run.relative_energy_drift() < 1e-6, "K: {:e}", run.relative_energy_drift());
 }
 
 /// `wip simulate --model upkie --height H` from its 5.7° tilt: after 5 s the hips are at the
