@@ -96,6 +96,7 @@ fn list_names_every_model_with_its_dimensions() {
         ("asymmetric-wip", "6 / 3"),
         ("mobile-manipulator", "8 / 5"),
         ("full-wip", "6 / 3"),
+        ("upkie", "9 / 5"),
     ] {
         let line = out.lines().find(|l| l.starts_with(name)).unwrap_or_else(|| panic!("{out}"));
         assert!(line.contains(dims), "{line}");
@@ -192,6 +193,23 @@ fn latex_output_compiles_with_pdflatex() {
             assert!(std::fs::read(&pdf).unwrap().starts_with(b"%PDF"), "{}", pdf.display());
         }
     }
+}
+
+/// `--height` sets the body height of the wheel-legged robot (the summary's last state shows the
+/// hips there, the drift-control line its residual); a height its legs cannot stand at, or a
+/// model without legs, is refused before any work.
+#[test]
+fn simulate_holds_the_commanded_height_and_refuses_what_it_cannot() {
+    let o = wip(&["simulate", "--model", "upkie", "--height", "0.33", "--duration", "3"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    let last = out.lines().find(|l| l.trim_start().starts_with("t = 3.0000")).expect("end state");
+    assert!(last.contains("z = 0.3300 m"), "{last}");
+    assert!(out.contains("position constraints: max |φ(q)|"), "{out}");
+    let o = wip(&["simulate", "--model", "upkie", "--height", "0.5"]);
+    assert_fails(&o, 2, &["--height 0.5", "0.196 m to 0.359 m"]);
+    let o = wip(&["simulate", "--model", "planar-wip", "--height", "0.3"]);
+    assert_fails(&o, 2, &["planar-wip has no commanded body height", "upkie"]);
 }
 
 #[test]
