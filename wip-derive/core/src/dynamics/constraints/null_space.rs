@@ -167,6 +167,11 @@ pub(super) fn solve(
             if !is_parameter_monomial(sym, &det) {
                 singular_where = Some(det.clone());
             }
+            if singular_where.is_some() {
+                if let Some(s) = solve_by_blocks(sym, rows, &h) {
+                    return Ok(NullSpace { basis: s, velocity_map: Some(h), singular_where });
+                }
+            }
             // S_{i,κ} = adj([A;H])_{i, m+κ} / det = (−1)^{i+m+κ} det(minor without row m+κ, col i) / det
             let mut s = vec![vec![Poly::zero(); k]; n];
             for kappa in 0..k {
@@ -184,6 +189,193 @@ pub(super) fn solve(
         }
     };
     Ok(NullSpace { basis, velocity_map, singular_where })
+}
+
+/// S(q) block by block, when ν selects coordinates (each row of H a single 1) and the
+/// dependent columns of A(q) can be ordered into blocks, each solved from the blocks before it.
+///
+/// The adjugate of the whole [A; H] divides every entry by the full determinant and multiplies
+/// it by a cofactor that carries every other block's determinant as a factor, which the
+/// polynomial arithmetic cannot cancel: for a robot with a loop per leg (four-bar legs, eight
+/// dependent rates) the cofactors, and Ṡ, their derivatives, grow past what expands in minutes.
+/// Solving each block (a loop, a wheel's contact, a rolling row) with its own small adjugate
+/// and 1/det_b keeps each entry the size of its own block's solution. `None` when ν is not a
+/// selection or the dependent columns have no structurally non-singular pairing with the rows
+/// (the adjugate then decides).
+fn solve_by_blocks(sym: &mut Sym, rows: &[Vec<Poly>], h: &[Vec<Poly>]) -> Option<Vec<Vec<Poly>>> {
+    let n = rows.first().map_or(0, Vec::len);
+    let k = h.len();
+    let mut s = vec![vec![Poly::zero(); k]; n];
+    let mut known = vec![false; n];
+    for (kappa, row) in h.iter().enumerate() {
+        let mut ones = row.iter().enumerate().filter(|(_, e)| !e.is_zero());
+        let (j, e) = ones.next()?;
+        if ones.next().is_some() || *e != Poly::one() || known[j] {
+            return None;
+        }
+        s[j][kappa] = Poly::one();
+        known[j] = true;
+    }
+    let dependent: Vec<usize> = (0..n).filter(|&j| !known[j]).collect();
+    let m = rows.len();
+    if dependent.len() != m {
+        return None;
+    }
+    let pairing = pair_rows_with_columns(rows, &dependent)?;
+    for block in blocks_in_dependency_order(rows, &dependent, &pairing) {
+        // The block's rows A_bb q̇_b = −Σ_{c outside} A_bc q̇_c, every q̇_c already in terms of ν.
+        let cols: Vec<usize> = block.iter().map(|&r| dependent[pairing[r]]).collect();
+        let mut rhs = vec![vec![Poly::zero(); k]; block.len()];
+        for (b, &r) in block.iter().enumerate() {
+            for c in (0..n).filter(|c| !cols.contains(c)) {
+                if rows[r][c].is_zero() {
+                    continue;
+                }
+                for kappa in 0..k {
+                    if s[c][kappa].is_zero() {
+                        continue;
+                    }
+                    let t = sym.mul(&rows[r][c], &s[c][kappa]);
+                    rhs[b][kappa] = sym.sub(&rhs[b][kappa], &t);
+                }
+            }
+        }
+        let square: Vec<Vec<Poly>> =
+            block.iter().map(|&r| cols.iter().map(|&c| rows[r][c].clone()).collect()).collect();
+        let all = (1u64 << block.len()) - 1;
+        let mut minors = Minors { k: &square, memo: HashMap::new() };
+        let det = minors.det(sym, all, all);
+        let inv_det = sym.reciprocal(&det)?;
+        // q̇_b = adj(A_bb) rhs / det_b, adj(A_bb)_{i,r} = (−1)^{i+r} det(without row r, col i).
+        for (i, &col) in cols.iter().enumerate() {
+            for kappa in 0..k {
+                let mut acc = Poly::zero();
+                for (r, rhs_r) in rhs.iter().enumerate() {
+                    if rhs_r[kappa].is_zero() {
+                        continue;
+                    }
+                    let cofactor = minors.det(sym, all & !(1 << r), all & !(1 << i));
+                    let t = sym.mul(&cofactor, &rhs_r[kappa]);
+                    acc = if (i + r) % 2 == 0 { sym.add(&acc, &t) } else { sym.sub(&acc, &t) };
+                }
+                // Shared, so the blocks after this one (and Ṡ, by the chain rule on the
+                // intermediate) refer to the rate instead of multiplying its expansion out.
+                let rate = sym.mul(&acc, &inv_det);
+                s[col][kappa] = sym.share(rate);
+            }
+        }
+    }
+    Some(s)
+}
+
+/// A perfect pairing of the rows with the dependent columns through structurally non-zero
+/// entries (augmenting paths); `pairing[row]` is an index into `dependent`.
+fn pair_rows_with_columns(rows: &[Vec<Poly>], dependent: &[usize]) -> Option<Vec<usize>> {
+    let m = rows.len();
+    let mut row_of_col: Vec<Option<usize>> = vec![None; dependent.len()];
+    fn augment(
+        r: usize,
+        rows: &[Vec<Poly>],
+        dependent: &[usize],
+        seen: &mut [bool],
+        row_of_col: &mut [Option<usize>],
+    ) -> bool {
+        for (c, &col) in dependent.iter().enumerate() {
+            if rows[r][col].is_zero() || seen[c] {
+                continue;
+            }
+            seen[c] = true;
+            let free = match row_of_col[c] {
+                None => true,
+                Some(other) => augment(other, rows, dependent, seen, row_of_col),
+            };
+            if free {
+                row_of_col[c] = Some(r);
+                return true;
+            }
+        }
+        false
+    }
+    for r in 0..m {
+        let mut seen = vec![false; dependent.len()];
+        if !augment(r, rows, dependent, &mut seen, &mut row_of_col) {
+            return None;
+        }
+    }
+    let mut pairing = vec![0; m];
+    for (c, r) in row_of_col.iter().enumerate() {
+        pairing[(*r)?] = c;
+    }
+    Some(pairing)
+}
+
+/// The rows grouped into the strongly connected blocks of "row r needs the rate row r' solves"
+/// (Tarjan), each block after every block it needs.
+fn blocks_in_dependency_order(
+    rows: &[Vec<Poly>],
+    dependent: &[usize],
+    pairing: &[usize],
+) -> Vec<Vec<usize>> {
+    let m = rows.len();
+    let needs: Vec<Vec<usize>> = (0..m)
+        .map(|r| (0..m).filter(|&o| o != r && !rows[r][dependent[pairing[o]]].is_zero()).collect())
+        .collect();
+    struct Tarjan<'a> {
+        needs: &'a [Vec<usize>],
+        index: Vec<Option<usize>>,
+        low: Vec<usize>,
+        on_stack: Vec<bool>,
+        stack: Vec<usize>,
+        next: usize,
+        blocks: Vec<Vec<usize>>,
+    }
+    impl Tarjan<'_> {
+        fn visit(&mut self, v: usize) {
+            self.index[v] = Some(self.next);
+            self.low[v] = self.next;
+            self.next += 1;
+            self.stack.push(v);
+            self.on_stack[v] = true;
+            for i in 0..self.needs[v].len() {
+                let w = self.needs[v][i];
+                match self.index[w] {
+                    None => {
+                        self.visit(w);
+                        self.low[v] = self.low[v].min(self.low[w]);
+                    }
+                    Some(iw) if self.on_stack[w] => self.low[v] = self.low[v].min(iw),
+                    Some(_) => {}
+                }
+            }
+            if Some(self.low[v]) == self.index[v] {
+                let mut block = Vec::new();
+                while let Some(w) = self.stack.pop() {
+                    self.on_stack[w] = false;
+                    block.push(w);
+                    if w == v {
+                        break;
+                    }
+                }
+                block.sort_unstable();
+                self.blocks.push(block);
+            }
+        }
+    }
+    let mut t = Tarjan {
+        needs: &needs,
+        index: vec![None; m],
+        low: vec![0; m],
+        on_stack: vec![false; m],
+        stack: Vec::new(),
+        next: 0,
+        blocks: Vec::new(),
+    };
+    for v in 0..m {
+        if t.index[v].is_none() {
+            t.visit(v);
+        }
+    }
+    t.blocks
 }
 
 /// Ṡ = Σ_j ∂S/∂q_j q̇_j, velocity atoms q̇_j.
