@@ -87,7 +87,7 @@ impl Shape {
         Shape {
             parameters: model.parameters.iter().map(|p| p.ident.to_string()).collect(),
             coordinates: Some(model.coordinates.len()),
-            inputs: c.inputs.len(),
+            inputs: model.inputs.len(),
             constrained: !c.rows.is_empty(),
             velocities: (!c.rows.is_empty()).then_some(c.velocities.len()),
         }

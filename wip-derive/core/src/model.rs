@@ -25,8 +25,12 @@ pub struct Model {
     pub links: Vec<Link>,
     /// The gravity vector g in the base frame; parameter-only expressions.
     pub gravity: [Expr; 3],
-    /// Velocity constraints, inputs and independent velocities (empty when there are none).
+    /// Velocity constraints and independent velocities (empty when there are none).
     pub constraints: Constraints,
+    /// Inputs (actuators and external forces), in the order written: the columns of B(q). Their
+    /// own concept, not part of [`Model::constraints`]: a column comes from the virtual work of a
+    /// torque or force, whether or not the model is constrained.
+    pub inputs: Vec<Input>,
     /// Files the description was read from (a URDF), relative to the crate's directory: the
     /// generated code includes them so that editing one rebuilds the crate.
     pub sources: Vec<String>,
@@ -49,13 +53,11 @@ pub struct JointLimit {
     pub velocity: f64,
 }
 
-/// Pfaffian velocity constraints `A(q) q̇ = 0`, inputs, and the independent velocities.
+/// Pfaffian velocity constraints `A(q) q̇ = 0` and the independent velocities.
 #[derive(Clone, Debug, Default)]
 pub struct Constraints {
     /// Constraint declarations, in the order written.
     pub rows: Vec<ConstraintRow>,
-    /// Inputs (actuators and external forces), in the order written: the columns of B(q).
-    pub inputs: Vec<Input>,
     /// The independent (quasi-)velocities ν; empty when there are no constraints.
     pub velocities: Vec<Velocity>,
     /// S(q) written by the user (n rows of k entries), to be checked against A(q).

@@ -90,6 +90,7 @@ fn planar_wip() -> Model {
         links,
         gravity: [num(0), num(0), Expr::Neg(Box::new(p(9)))],
         constraints: Default::default(),
+        inputs: Vec::new(),
         sources: Vec::new(),
         limits: Vec::new(),
     }

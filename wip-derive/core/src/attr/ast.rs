@@ -28,21 +28,22 @@ pub struct ModelDecl {
     pub gravity: Option<[Expr; 3]>,
     /// The `#[body(...)]` attributes, in the order written.
     pub links: Vec<LinkDecl>,
-    /// Velocity constraints, inputs and the choice of independent velocities.
+    /// Velocity constraints and the choice of independent velocities.
     pub constraints: ConstraintsDecl,
+    /// `#[input(...)]`s, in the order of B(q)'s columns: an included description's first, each
+    /// replaced in its place by the struct's input of the same name, then the struct's others.
+    pub inputs: Vec<InputDecl>,
     /// The files read (`urdf = ..`, `include = ..`), as the generated code includes them.
     pub sources: Vec<String>,
     /// Joint limits from the URDF.
     pub limits: Vec<super::urdf::LimitDecl>,
 }
 
-/// `#[rolling]`, `#[constraint]`, `#[input]`, `velocities(...)` and `null_space = [...]`.
+/// `#[rolling]`, `#[constraint]`, `#[holonomic]`, `velocities(...)` and `null_space = [...]`.
 #[derive(Default)]
 pub struct ConstraintsDecl {
     /// Constraint rows, in the order written.
     pub rows: Vec<RowDecl>,
-    /// `#[input(...)]`s, in the order written.
-    pub inputs: Vec<InputDecl>,
     /// `velocities(...)` in `#[model]`.
     pub velocities: Option<Vec<VelocityDecl>>,
     /// `null_space = [[..], ..]` in `#[model]`: S(q) given by the user, one row per coordinate.

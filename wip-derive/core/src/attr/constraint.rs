@@ -1,32 +1,16 @@
-//! `#[constraint(...)]`, `#[rolling(...)]`, `#[input(...)]`, and the `velocities(...)` and
+//! `#[constraint(...)]`, `#[rolling(...)]`, `#[holonomic(...)]`, and the `velocities(...)` and
 //! `null_space = [...]` keys of `#[model]`.
 
 use syn::{Attribute, Ident};
 
-use super::ast::{ConstraintsDecl, Expr, InputDecl, RowDecl, VelocityDecl};
+use super::ast::{ConstraintsDecl, Expr, RowDecl, VelocityDecl};
 use super::expr::{parse_expr, parse_state_expr, parse_vector3};
-use super::{entries, value_of, Entry, EntryValue, Keys};
+use super::{attr_span, entries, ident_value, value_of, Entry, EntryValue, Keys};
 use crate::ctxt::{Ctxt, SpanRange};
 use crate::symbol::{
-    AT, AXES, AXLE, BODY, CONSTRAINT, CONSTRAINT_KEYS, FORCE, HOLONOMIC, HOLONOMIC_KEYS, INPUT,
-    INPUT_KEYS, NAME, POINT, RADIUS, REACTION, ROLLING, ROLLING_KEYS, ROW, TO, TORQUE,
+    AT, AXES, AXLE, BODY, CONSTRAINT, CONSTRAINT_KEYS, HOLONOMIC, HOLONOMIC_KEYS, POINT, RADIUS,
+    ROLLING, ROLLING_KEYS, ROW, TO,
 };
-
-fn attr_span(attr: &Attribute) -> proc_macro2::Span {
-    attr.bracket_token.span.join()
-}
-
-fn ident_value(cx: &Ctxt, key: &Ident, value: &syn::Expr, example: &str) -> Option<Ident> {
-    match value {
-        syn::Expr::Path(p) if p.qself.is_none() && p.path.get_ident().is_some() => {
-            p.path.get_ident().cloned()
-        }
-        _ => {
-            cx.error_spanned_by(value, format!("expected a name, like `{key} = {example}`"));
-            None
-        }
-    }
-}
 
 /// `#[constraint(row = [a_1, a_2, .., a_n])]`: entries may use `sin(..)` and `cos(..)`.
 pub fn parse_constraint(cx: &Ctxt, attr: &Attribute, out: &mut ConstraintsDecl) {
@@ -175,76 +159,6 @@ fn parse_axes(cx: &Ctxt, value: &syn::Expr) -> Option<Vec<usize>> {
         return None;
     }
     Some(axes)
-}
-
-/// `#[input(name = tau, torque = [0, 1, 0], body = wheel, reaction = pendulum)]` or
-/// `#[input(name = d, force = [1, 0, 0], body = chassis, point = [0, -d / 2, 0])]`; a force may
-/// have a `reaction` too (an actuator between two bodies, pushing the reaction body back at the
-/// same point).
-pub fn parse_input(cx: &Ctxt, attr: &Attribute, out: &mut ConstraintsDecl) {
-    let mut keys = Keys::default();
-    let (mut name, mut body, mut reaction, mut point) = (None, None, None, None);
-    let mut vector: Option<(bool, [Expr; 3])> = None;
-    let Some(list) = entries(cx, attr, "#[input(name = tau, torque = [0, 1, 0], body = wheel)]")
-    else {
-        return;
-    };
-    for entry in &list {
-        let Some((key, word)) = keys.key_of(cx, entry, INPUT, INPUT_KEYS) else {
-            continue;
-        };
-        let Some(value) = value_of(cx, entry, key, "..") else { continue };
-        match word {
-            // `name = tau_r`
-            NAME => name = ident_value(cx, key, value, "tau_r"),
-            // `torque = [tx, ty, tz]` in the body's frame
-            TORQUE | FORCE => {
-                if vector.is_some() {
-                    cx.error_spanned_by(key, "an input is either a `torque = [..]` or a `force = [..]`, not both: declare two inputs");
-                } else if let Some(v) = parse_vector3(cx, key, value, "[0, 1, 0]") {
-                    vector = Some((word == TORQUE, v));
-                }
-            }
-            // `body = wheel_r`
-            BODY => body = ident_value(cx, key, value, "wheel_r"),
-            // `reaction = pendulum`
-            REACTION => reaction = ident_value(cx, key, value, "pendulum"),
-            // `point = [x, y, z]` in the body's frame
-            POINT => point = parse_vector3(cx, key, value, "[0, 0, 0]"),
-            _ => {}
-        }
-    }
-    if !keys.seen(NAME) {
-        cx.error_spanned_by(
-            attr,
-            "`#[input(...)]` needs `name = ..`: the input's name, like `name = tau_r`",
-        );
-    }
-    if !keys.seen(BODY) {
-        cx.error_spanned_by(attr, "`#[input(...)]` needs `body = ..`: the link the input acts on");
-    }
-    if !keys.seen(TORQUE) && !keys.seen(FORCE) {
-        cx.error_spanned_by(attr, "`#[input(...)]` needs `torque = [..]` or `force = [..]`: its direction in the body's frame");
-    }
-    if let Some((true, _)) = &vector {
-        if point.is_some() {
-            cx.error_spanned_by(
-                attr,
-                "`point = [..]` is for forces: a torque acts on the whole body, remove `point`",
-            );
-        }
-    }
-    if let (Some(name), Some(body), Some((torque, vector))) = (name, body, vector) {
-        out.inputs.push(InputDecl {
-            name,
-            torque,
-            vector,
-            body,
-            reaction,
-            point,
-            span: attr_span(attr),
-        });
-    }
 }
 
 /// `velocities(theta_r, theta_l)` or `velocities(v = r / 2 * (dot(theta_r) + dot(theta_l)), ..)`

@@ -11,6 +11,7 @@ mod dh;
 mod expr;
 mod include;
 mod inertia;
+mod input;
 mod link;
 pub mod urdf;
 
@@ -149,27 +150,25 @@ pub fn parse(
         .flat_map(|u| u.links.iter().filter_map(|l| l.name.as_ref().map(Ident::to_string)))
         .collect();
     // The included description's own items, then the struct's, which may change them.
-    let mut included_links = Vec::new();
+    let (mut included_links, mut included_inputs) = (Vec::new(), Vec::new());
     for attr in &included {
-        parse_item(cx, attr, &known, &mut included_links, &mut model.constraints);
+        let items = Items {
+            links: &mut included_links,
+            constraints: &mut model.constraints,
+            inputs: &mut included_inputs,
+        };
+        parse_item(cx, attr, &known, items);
     }
     known.extend(
         included_links.iter().filter_map(|l: &LinkDecl| l.name.as_ref().map(Ident::to_string)),
     );
-    let included_inputs = model.constraints.inputs.len();
-    let mut links = Vec::new();
+    let (mut links, mut inputs) = (Vec::new(), Vec::new());
     for attr in &input.attrs {
-        parse_item(cx, attr, &known, &mut links, &mut model.constraints);
+        let items =
+            Items { links: &mut links, constraints: &mut model.constraints, inputs: &mut inputs };
+        parse_item(cx, attr, &known, items);
     }
-    // An `#[input]` with the name of an included one replaces it, in its place (B's column).
-    let own = model.constraints.inputs.split_off(included_inputs);
-    for input in own {
-        let inherited = &model.constraints.inputs[..included_inputs];
-        match inherited.iter().position(|i| i.name == input.name) {
-            Some(k) => model.constraints.inputs[k] = input,
-            None => model.constraints.inputs.push(input),
-        }
-    }
+    let inputs = merge_inputs(included_inputs, inputs);
     if !included.is_empty() {
         links = merge_links(cx, included_links, links, None);
     }
@@ -261,32 +260,52 @@ pub fn parse(
         gravity,
         links,
         constraints: model.constraints,
+        inputs,
         sources,
         limits,
     })
 }
 
-/// One `#[body]`, `#[constraint]`, `#[rolling]` or `#[input]` (other attributes are not ours or
-/// were parsed already); a `#[body]` naming a link of `known` changes it.
-fn parse_item(
-    cx: &Ctxt,
-    attr: &Attribute,
-    known: &[String],
-    links: &mut Vec<LinkDecl>,
-    constraints: &mut ast::ConstraintsDecl,
-) {
+/// Where the items of one description (the struct's, or an included file's) go as they are
+/// parsed.
+struct Items<'a> {
+    links: &'a mut Vec<LinkDecl>,
+    constraints: &'a mut ast::ConstraintsDecl,
+    inputs: &'a mut Vec<ast::InputDecl>,
+}
+
+/// One `#[body]`, `#[constraint]`, `#[rolling]`, `#[holonomic]` or `#[input]` (other attributes
+/// are not ours or were parsed already); a `#[body]` naming a link of `known` changes it.
+fn parse_item(cx: &Ctxt, attr: &Attribute, known: &[String], items: Items<'_>) {
     let in_known = |name: &Ident| known.iter().any(|l| name == l);
     if attr.path() == LINK {
-        links.push(link::parse_link(cx, attr, &in_known));
+        items.links.push(link::parse_link(cx, attr, &in_known));
     } else if attr.path() == CONSTRAINT {
-        constraint::parse_constraint(cx, attr, constraints);
+        constraint::parse_constraint(cx, attr, items.constraints);
     } else if attr.path() == ROLLING {
-        constraint::parse_rolling(cx, attr, constraints);
+        constraint::parse_rolling(cx, attr, items.constraints);
     } else if attr.path() == INPUT {
-        constraint::parse_input(cx, attr, constraints);
+        input::parse_input(cx, attr, items.inputs);
     } else if attr.path() == HOLONOMIC {
-        constraint::parse_holonomic(cx, attr, constraints);
+        constraint::parse_holonomic(cx, attr, items.constraints);
     }
+}
+
+/// An included description's inputs, each replaced in its place by the struct's input of the
+/// same name, then the struct's other inputs: the place is the column of B(q), so a variant that
+/// changes an actuator keeps the input order of the model it extends.
+fn merge_inputs(
+    mut inherited: Vec<ast::InputDecl>,
+    written: Vec<ast::InputDecl>,
+) -> Vec<ast::InputDecl> {
+    let count = inherited.len();
+    for input in written {
+        match inherited[..count].iter().position(|i| i.name == input.name) {
+            Some(k) => inherited[k] = input,
+            None => inherited.push(input),
+        }
+    }
+    inherited
 }
 
 /// `[0, 0, -9.81]`: URDF has no gravity; ROS, Pinocchio and Drake take standard gravity along −z.
@@ -634,6 +653,24 @@ fn value_of<'e>(cx: &Ctxt, entry: &'e Entry, key: &Ident, example: &str) -> Opti
         EntryValue::Eq(value) => Some(value),
         _ => {
             cx.error_spanned_by(entry.span, format!("expected `{key} = {example}`"));
+            None
+        }
+    }
+}
+
+/// The span of the whole `#[attr(...)]`, kept in declarations for errors about it as a whole.
+fn attr_span(attr: &Attribute) -> proc_macro2::Span {
+    attr.bracket_token.span.join()
+}
+
+/// The name in `key = name`; records an error (showing `key = example`) for anything else.
+fn ident_value(cx: &Ctxt, key: &Ident, value: &syn::Expr, example: &str) -> Option<Ident> {
+    match value {
+        syn::Expr::Path(p) if p.qself.is_none() && p.path.get_ident().is_some() => {
+            p.path.get_ident().cloned()
+        }
+        _ => {
+            cx.error_spanned_by(value, format!("expected a name, like `{key} = {example}`"));
             None
         }
     }

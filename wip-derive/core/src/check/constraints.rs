@@ -1,4 +1,4 @@
-//! Constraints, velocities and inputs as declared (what needs the kinematics is checked in
+//! Constraints and velocities as declared (what needs the kinematics is checked in
 //! `dynamics::constraints`).
 
 use proc_macro2::Span;
@@ -6,54 +6,32 @@ use syn::Ident;
 
 use crate::attr::ast::Func;
 use crate::attr::ast::{self, ExprKind};
-use crate::ctxt::{did_you_mean, quoted_list, Ctxt};
-use crate::model::{self, ConstraintRow, Constraints, Input, Link, Velocity};
+use crate::ctxt::Ctxt;
+use crate::model::{self, ConstraintRow, Constraints, Link, Velocity};
 
 use super::inertia::zeros;
+use super::links::link_index;
 use super::scope::{Name, Scope};
 
-/// Resolves constraint rows, inputs and independent velocities.
+/// Resolves the constraint rows.
 ///
 /// Rules, and why:
 /// - an explicit row has one entry per coordinate, and its `sin`/`cos` arguments are affine in the
 ///   coordinates (the engine's angles); it may not use `dot(..)`, since A(q) multiplies q̇;
-/// - radii, torque and force directions and points are constants (they describe the hardware);
-/// - independent velocities are either coordinates (their rates) or linear combinations of
-///   `dot(q)` with constant coefficients, so that S(q) follows from A(q) by linear algebra;
-///   with a user-given `null_space`, they only name its columns;
-/// - velocities without constraints, or constraints without velocities, are errors: the reduced
-///   dynamics needs both;
-/// - a torque's reaction is on another body than the one it drives.
+/// - radii and points are constants (they describe the hardware);
+/// - a holonomic constraint joins a body to another body or to the world, not to itself.
 ///
-/// What needs the kinematics (a rolling body can spin about its axle, each input does work on
-/// some coordinate, as many velocities as n − rank A and a full-rank S) is checked in
-/// `dynamics::constraints`, where A(q) and B(q) are built.
-pub(super) fn check_constraints(
+/// What needs the kinematics (a rolling body can spin about its axle, as many velocities as
+/// n − rank A and a full-rank S) is checked in `dynamics::constraints`, where A(q) is built.
+pub(super) fn check_constraint_rows(
     cx: &Ctxt,
     scope: &Scope,
     decl: &ast::ConstraintsDecl,
     links: &[Link],
     n: usize,
-) -> Option<Constraints> {
-    let link_index = |ident: &Ident| -> Option<usize> {
-        let found = links.iter().position(|l| l.name == *ident);
-        if found.is_none() {
-            let names: Vec<String> = links.iter().map(|l| l.name.to_string()).collect();
-            let hint = did_you_mean(&ident.to_string(), names.iter().map(String::as_str))
-                .unwrap_or_else(|| {
-                    format!(
-                        ": the links are {}",
-                        quoted_list(&names.iter().map(String::as_str).collect::<Vec<_>>(), "and")
-                    )
-                });
-            cx.error_spanned_by(ident, format!("unknown link `{ident}`{hint}"));
-        }
-        found
-    };
-    let constant = |e: &ast::Expr, what: &str| -> Option<model::Expr> {
-        scope.check_constant(cx, e, what, "it describes the hardware, not the motion");
-        scope.lower_constant(cx, e)
-    };
+) -> Option<Vec<ConstraintRow>> {
+    let resolve_link = |ident: &Ident| link_index(cx, links, ident);
+    let constant = |e: &ast::Expr, what: &str| scope.lower_hardware_constant(cx, e, what);
     let mut complete = true;
     let mut rows = Vec::new();
     for row in &decl.rows {
@@ -83,8 +61,8 @@ pub(super) fn check_constraints(
                 rows.push(ConstraintRow::Explicit { row: entries, span: *span });
             }
             ast::RowDecl::Holonomic { body, point, to, at, axes, span } => {
-                let link = link_index(body);
-                let other = to.as_ref().map(&link_index);
+                let link = resolve_link(body);
+                let other = to.as_ref().map(&resolve_link);
                 let lower = |p: &Option<[ast::Expr; 3]>| -> Option<[model::Expr; 3]> {
                     match p {
                         Some(p) => {
@@ -127,7 +105,7 @@ pub(super) fn check_constraints(
                 }
             }
             ast::RowDecl::Rolling { body, radius, axle, span } => {
-                let link = link_index(body);
+                let link = resolve_link(body);
                 let radius = constant(radius, "a wheel radius");
                 match (link, radius) {
                     (Some(link), Some(radius)) => {
@@ -138,60 +116,26 @@ pub(super) fn check_constraints(
             }
         }
     }
-    let mut inputs = Vec::new();
-    for input in &decl.inputs {
-        let link = link_index(&input.body);
-        let reaction = input.reaction.as_ref().map(&link_index);
-        // A motor's torque acts on its rotor and, reversed, on its stator: a reaction on the
-        // driven body itself cancels the torque, so the input would do no work at all.
-        if let Some(r) = input.reaction.as_ref().filter(|r| **r == input.body) {
-            cx.error_spanned_by(
-                r,
-                format!(
-                    "the reaction of input `{}` is on `{r}`, the body it drives, so the torque \
-                     cancels itself: name the body the motor is mounted on (`reaction = chassis`), \
-                     or remove `reaction` for a torque from outside the robot",
-                    input.name
-                ),
-            );
-            complete = false;
-        }
-        let vector = input.vector.each_ref().map(|e| constant(e, "an input direction"));
-        let point = input
-            .point
-            .as_ref()
-            .map(|p| p.each_ref().map(|e| constant(e, "a point of application")));
-        if inputs.iter().any(|i: &Input| i.ident == input.name) {
-            cx.error_spanned_by(
-                &input.name,
-                format!("input `{}` is declared twice: rename one", input.name),
-            );
-        }
-        let [vx, vy, vz] = vector;
-        let point = match point {
-            Some([a, b, c]) => [a, b, c],
-            None => {
-                [Some(model::Expr::zero()), Some(model::Expr::zero()), Some(model::Expr::zero())]
-            }
-        };
-        let [px, py, pz] = point;
-        match (link, reaction, vx, vy, vz, px, py, pz) {
-            (Some(link), reaction, Some(vx), Some(vy), Some(vz), Some(px), Some(py), Some(pz))
-                if reaction.is_none_or(|r| r.is_some()) =>
-            {
-                inputs.push(Input {
-                    ident: input.name.clone(),
-                    torque: input.torque,
-                    vector: [vx, vy, vz],
-                    link,
-                    reaction: reaction.flatten(),
-                    point: [px, py, pz],
-                    span: input.span,
-                })
-            }
-            _ => complete = false,
-        }
-    }
+    complete.then_some(rows)
+}
+
+/// Resolves the independent velocities and a user-given S(q), and completes the constraints with
+/// the rows checked by [`check_constraint_rows`] (`None` when they were not all valid).
+///
+/// Rules, and why:
+/// - independent velocities are either coordinates (their rates) or linear combinations of
+///   `dot(q)` with constant coefficients, so that S(q) follows from A(q) by linear algebra;
+///   with a user-given `null_space`, they only name its columns;
+/// - velocities without constraints, or constraints without velocities, are errors: the reduced
+///   dynamics needs both.
+pub(super) fn check_velocities(
+    cx: &Ctxt,
+    scope: &Scope,
+    decl: &ast::ConstraintsDecl,
+    rows: Option<Vec<ConstraintRow>>,
+    n: usize,
+) -> Option<Constraints> {
+    let mut complete = true;
     let mut velocities = Vec::new();
     let user_null_space = decl.null_space.is_some();
     if let Some(list) = &decl.velocities {
@@ -268,7 +212,8 @@ pub(super) fn check_constraints(
         cx.error_at(decl.first.unwrap_or_else(Span::call_site), "`velocities(...)` without constraints: add `#[rolling(..)]` or `#[constraint(row = [..])]`, or remove `velocities(...)`");
         complete = false;
     }
-    complete.then_some(Constraints { rows, inputs, velocities, null_space, span: decl.first })
+    let rows = rows?;
+    complete.then_some(Constraints { rows, velocities, null_space, span: decl.first })
 }
 
 impl Scope {

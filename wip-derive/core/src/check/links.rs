@@ -13,6 +13,24 @@ use crate::symbol::LINK;
 use super::check_inertia;
 use super::scope::Scope;
 
+/// The index of the link named `ident` (a constraint's or an input's body), or an error at the
+/// name listing the closest link names (or all of them).
+pub(super) fn link_index(cx: &Ctxt, links: &[Link], ident: &Ident) -> Option<usize> {
+    let found = links.iter().position(|l| l.name == *ident);
+    if found.is_none() {
+        let names: Vec<String> = links.iter().map(|l| l.name.to_string()).collect();
+        let hint = did_you_mean(&ident.to_string(), names.iter().map(String::as_str))
+            .unwrap_or_else(|| {
+                format!(
+                    ": the links are {}",
+                    quoted_list(&names.iter().map(String::as_str).collect::<Vec<_>>(), "and")
+                )
+            });
+        cx.error_spanned_by(ident, format!("unknown link `{ident}`{hint}"));
+    }
+    found
+}
+
 /// A link after name resolution, still in written order.
 pub(super) struct CheckedLink<'a> {
     decl: &'a LinkDecl,

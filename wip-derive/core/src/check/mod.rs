@@ -6,11 +6,12 @@
 //! already recorded), which keeps one mistake from producing a cascade of messages.
 //!
 //! One concern per file: names and expressions (`scope`), the link tree and its frames
-//! (`links`), inertias (`inertia`), constraints, velocities and inputs (`constraints`); this
-//! file runs them in order.
+//! (`links`), inertias (`inertia`), constraints and velocities (`constraints`), inputs
+//! (`inputs`); this file runs them in order.
 
 mod constraints;
 mod inertia;
+mod inputs;
 mod links;
 mod scope;
 
@@ -25,8 +26,9 @@ use crate::fallback::Shape;
 use crate::model::{self, Coordinate, Model, Parameter};
 use crate::symbol::PI;
 
-use self::constraints::check_constraints;
+use self::constraints::{check_constraint_rows, check_velocities};
 use self::inertia::check_inertia;
+use self::inputs::check_inputs;
 use self::links::{check_coordinates_used, check_links, order_links};
 use self::scope::{Name, Scope};
 
@@ -110,7 +112,11 @@ pub fn check_model(cx: &Ctxt, decl: &ModelDecl) -> Option<Model> {
 
     let links = order_links(links?)?;
     let n = coordinates.as_ref().map_or(0, Vec::len);
-    let constraints = check_constraints(cx, &scope, &decl.constraints, &links, n);
+    // Rows, then inputs, then velocities: one build's errors keep the order they have always
+    // had (the attributes' before those of `#[model]`'s `velocities(...)` and `null_space`).
+    let rows = check_constraint_rows(cx, &scope, &decl.constraints, &links, n);
+    let inputs = check_inputs(cx, &scope, &decl.inputs, &links);
+    let constraints = check_velocities(cx, &scope, &decl.constraints, rows, n);
     let limits = joint_limits(decl, coordinates.as_deref().unwrap_or(&[]));
     Some(Model {
         ident: decl.ident.clone(),
@@ -120,6 +126,7 @@ pub fn check_model(cx: &Ctxt, decl: &ModelDecl) -> Option<Model> {
         links,
         gravity: gravity?,
         constraints: constraints?,
+        inputs: inputs?,
         sources: decl.sources.clone(),
         limits,
     })

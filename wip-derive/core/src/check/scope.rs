@@ -285,6 +285,19 @@ impl Scope {
         }
     }
 
+    /// A radius, direction or point of a constraint or an input, checked constant and lowered:
+    /// these describe the hardware (a wheel, a motor's axis, where a thruster is mounted), so
+    /// they cannot depend on the motion.
+    pub(super) fn lower_hardware_constant(
+        &self,
+        cx: &Ctxt,
+        e: &ast::Expr,
+        what: &str,
+    ) -> Option<model::Expr> {
+        self.check_constant(cx, e, what, "it describes the hardware, not the motion");
+        self.lower_constant(cx, e)
+    }
+
     pub(super) fn first_coordinate<'e>(&self, e: &'e ast::Expr) -> Option<&'e Ident> {
         match &e.kind {
             ExprKind::Number(..) | ExprKind::Invalid(..) => None,

@@ -1,4 +1,7 @@
 //! The input matrix B(q): each `#[input]`'s generalized force by virtual work.
+//!
+//! B(q) needs only the kinematics, not the constraints: an unconstrained model is actuated
+//! through it as well, and a constrained one's B̄ = SᵀB is formed from it in `constraints`.
 
 use super::constraints::ConstraintError;
 use super::kinematics::Kinematics;
@@ -18,7 +21,7 @@ pub fn input_matrix(
 ) -> Result<Vec<Vec<Poly>>, ConstraintError> {
     let n = model.coordinates.len();
     let mut cols = Vec::new();
-    for input in &model.constraints.inputs {
+    for input in &model.inputs {
         let internal = || ConstraintError {
             span: input.span,
             message: "internal error in wip-derive: an input broke a checked invariant".into(),

@@ -429,15 +429,14 @@ fn emit_constrained(
 ) -> (TokenStream, String) {
     let n = d.n;
     let name = &model.ident;
-    let nu_count = model.constraints.inputs.len();
+    let nu_count = model.inputs.len();
     let mut out = TokenStream::new();
     if plan.get("input_matrix").is_none() {
         return (out, String::new());
     }
     let body = |f: &str| render_function(r, d, plan, f);
     let (nn, nul) = (u(n), u(nu_count));
-    let input_names: Vec<String> =
-        model.constraints.inputs.iter().map(|i| i.ident.to_string()).collect();
+    let input_names: Vec<String> = model.inputs.iter().map(|i| i.ident.to_string()).collect();
     let b_body = body("input_matrix");
     out.extend(quote! {
         #[automatically_derived]

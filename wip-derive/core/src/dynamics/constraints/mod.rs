@@ -19,8 +19,6 @@ mod null_space;
 mod reduce;
 mod rows;
 
-pub use super::inputs::input_matrix;
-
 use super::kinematics::Kinematics;
 use crate::model::{Model, Parameter};
 use crate::sym::eval::Env;
