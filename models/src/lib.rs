@@ -5,6 +5,7 @@
 //! frame is its parent's frame followed by its elementary transforms in the order written.
 #![warn(missing_docs)]
 
+pub mod ascento;
 pub mod asymmetric_wip;
 pub mod cart_pole;
 pub mod cli;
@@ -28,6 +29,7 @@ pub mod urdf_wip;
 pub mod verify;
 pub mod wip_arm;
 
+pub use ascento::Ascento;
 pub use asymmetric_wip::AsymmetricWip;
 pub use cart_pole::CartPole;
 pub use double_pendulum_wip::DoublePendulumWip;

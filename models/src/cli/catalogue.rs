@@ -40,6 +40,7 @@ fn source(type_name: &str) -> &'static str {
         "MobileManipulator" => include_str!("../mobile_manipulator.rs"),
         "FullWip" => include_str!("../full_wip.rs"),
         "Upkie" => include_str!("../upkie.rs"),
+        "Ascento" => include_str!("../ascento.rs"),
         _ => "",
     }
 }

@@ -18,7 +18,7 @@ use wip_runtime::{Constrained, ConstrainedPlant, Error};
 
 use super::error::CliError;
 use super::scenario::{ControllerKind, Design, Envelope, Scenario};
-use crate::Upkie;
+use crate::{Ascento, Upkie};
 
 /// The start's tilt: the standing robot rotated rigidly about its contact point by this much,
 /// rad (forward).
@@ -115,6 +115,12 @@ impl Weight for Upkie {
     }
 }
 
+impl Weight for Ascento {
+    fn weight(&self) -> f64 {
+        (self.m_b + 2.0 * (self.m_1 + self.m_2 + self.m_3 + self.m_w)) * self.g
+    }
+}
+
 /// The heights (m) at which the Upkie's hips can stand: the legs between 40 % and 88 % of their
 /// full length (at 0.365 m, 90 %, the run from the tilted start diverges: the legs near the
 /// straight, singular pose).
@@ -148,6 +154,41 @@ pub fn upkie_standing(model: &Upkie, height: f64) -> Result<SVector<f64, 9>, Str
     let hip = -(l_s * knee.sin()).atan2(l_t + l_s * knee.cos());
     let axis = move |y: &[f64]| vec![l_t * y[1].sin() + l_s * (y[1] + y[2]).sin()];
     standing(model, height, (h0, vec![0.0, hip, knee]), &pose, &axis)
+}
+
+/// The heights (m) at which the Ascento's hips can stand: the crank from about 30° to about 65°
+/// forward of the body's axis with the default links (higher, the cranks near the vertical,
+/// where they stop setting the wheels' height, `NULL_SPACE_SINGULAR`; lower, the body leans
+/// forward to keep the centre of mass over the wheels and the cranks run into the loop's fold).
+pub fn ascento_heights(model: &Ascento) -> (f64, f64) {
+    let base = model.r + model.l_2;
+    (base + 0.72 * model.l_1, base + model.l_1)
+}
+
+/// The Ascento standing at hip height `height` (m): both legs alike, every loop closed, the
+/// wheels on the ground, the body pitched to put the centre of mass over the contact; x = 0 and
+/// the wheel angles 0. The four-bar leaves one degree of freedom per leg, so the height, the
+/// loops, the contact and Ḡ₀ = 0 fix (θ, hip, knee, rock) with nothing more.
+///
+/// # Errors
+/// The height outside [`ascento_heights`], or no pose found there.
+pub fn ascento_standing(model: &Ascento, height: f64) -> Result<SVector<f64, 11>, String> {
+    let (lower, upper) = ascento_heights(model);
+    if !(lower..=upper).contains(&height) {
+        return Err(format!(
+            "--height {height}: the Ascento's hips stand from {lower:.3} m to {upper:.3} m \
+             above the ground with these links"
+        ));
+    }
+    let pose = |h: f64, y: &[f64]| {
+        SVector::from([0.0, h, y[0], y[1], y[2], y[3], 0.0, y[1], y[2], y[3], 0.0])
+    };
+    // The continuation starts mid-range from the default links' standing pose there (θ, hip,
+    // knee, rock = 5°, −50°, 34°, −52°, found offline), which Gauss–Newton refines for the
+    // links given.
+    let h0 = model.r + model.l_2 + 0.83 * model.l_1;
+    let y0 = [5.1f64, -50.0, 34.3, -52.2].map(f64::to_radians).to_vec();
+    standing(model, height, (h0, y0), &pose, &|_| Vec::new())
 }
 
 /// The standing pose tilted by `angle` (rad): the body pitched with the joints held, the
@@ -256,6 +297,34 @@ pub(crate) fn upkie(
          pose at z = {height} m (θ, hip, knee = {}), Q = diag(100, 10, 10, 10, 0.01, 1, 1, 1, \
          1, 1), R = I",
         degrees(&[standing[2], standing[3], standing[4]])
+    );
+    s.limit = 16.0;
+    s.tilt = Some(2);
+    s.envelope = Envelope { ground: true, ..Envelope::UPRIGHT };
+    s.solve_tilt = false;
+    s.default_controller = ControllerKind::Lqr;
+    Ok(s)
+}
+
+/// The Ascento balancing at hip height `height` (m) from a 0.1 rad (5.7°) forward tilt.
+pub(crate) fn ascento(
+    model: Ascento,
+    height: f64,
+) -> Result<Scenario<ConstrainedPlant<Ascento, 11, 3, 8, 4>, 11, 3, 4, 14>, CliError> {
+    let standing = ascento_standing(&model, height).map_err(CliError::input)?;
+    model
+        .try_null_space_basis(&standing, 1e-9)
+        .map_err(|e| CliError::input(format!("--height {height}: {e}")))?;
+    let start = tilted(&model, &standing, START_TILT).map_err(CliError::input)?;
+    let mut s = Scenario::constrained(model.clone());
+    s.set_point = standing;
+    s.q0 = start;
+    let weights = [100.0, 10.0, 0.01, 1.0, 1.0, 1.0];
+    s.lqr = manifold_lqr::<Ascento, 11, 3, 8, 4, 14, 6>(model, weights, 1.0);
+    s.lqr_description = format!(
+        "on the constraint manifold (θ, hip_l, spin_l, ν) about the standing pose at z = \
+         {height} m (θ, hip, knee, rock = {}), Q = diag(100, 10, 0.01, 1, 1, 1), R = I",
+        degrees(&[standing[2], standing[3], standing[4], standing[5]])
     );
     s.limit = 16.0;
     s.tilt = Some(2);

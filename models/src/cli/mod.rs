@@ -131,7 +131,8 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "START,DURATION,VALUE", allow_hyphen_values = true, value_parser = push)]
     pub push: Option<Push>,
     /// The body height a wheel-legged robot balances at, m: the hip axis above the ground
-    /// (`upkie`: default 0.30, from 0.196 to 0.359 with the default links).
+    /// (`upkie`: default 0.30, from 0.196 to 0.359; `ascento`: default 0.46, from 0.43 to 0.50,
+    /// with the default links).
     #[arg(long, value_name = "H", value_parser = positive("--height"), allow_hyphen_values = true)]
     pub height: Option<f64>,
     /// Record a sample every DT seconds.

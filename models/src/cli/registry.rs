@@ -20,7 +20,7 @@ use super::output::Trajectory;
 use super::params::{apply, check_parameters, check_ranges, suggestion, Assignment};
 use super::scenario::{full_lqr, subset_lqr, ControllerKind, Envelope, Scenario, Settings};
 use crate::{
-    AsymmetricWip, CartPole, DoublePendulumWip, FullWip, InclineWip, MobileManipulator,
+    Ascento, AsymmetricWip, CartPole, DoublePendulumWip, FullWip, InclineWip, MobileManipulator,
     MobilePlatform, Pendulum, PlanarWip, Puma560, SpatialChain6, TelescopingWip, ThreeLinkArm,
     TwoLinkArm, Upkie,
 };
@@ -206,6 +206,8 @@ pub static MODELS: &[Entry] = &[
         "full WIP with a two-link arm on top; inputs: wheel torques τ_r, τ_l, arm torques τ_1, τ_2; default: LQR, |τ| ≤ 5 N·m"),
     constrained!("full-wip", FullWip, [6, 3, 3, 4], full_wip,
         "full spatial WIP (Sect. 3.3.6), ν = (v, ω, α̇); inputs: wheel torques τ_r, τ_l (controlled), forces d_r, d_l (disturbances); default: LQR, |τ| ≤ 1 N·m"),
+    wheel_legged!("ascento", Ascento, [11, 3, 8, 4], super::legged::ascento, 0.46,
+        "Ascento-like wheel-legged robot, planar: body on two four-bar legs (a loop per leg) with wheels; inputs: hip and wheel torques per leg; LQR on the constraint manifold holds the body at --height (default 0.46 m, 0.43–0.50 m) from a 5.7° tilt; --push: a pitch torque about the contact (N·m); default: LQR, |τ| ≤ 16 N·m"),
     wheel_legged!("upkie", Upkie, [9, 5, 4, 6], super::legged::upkie, 0.3,
         "Upkie-like wheel-legged robot, planar: body on two hip–knee legs with wheels; inputs: hip, knee, wheel torques per leg; LQR on the constraint manifold holds the body at --height (default 0.30 m, 0.196–0.359 m) from a 5.7° tilt; --push: a pitch torque about the contact (N·m); default: LQR, |τ| ≤ 16 N·m"),
 ];

@@ -97,6 +97,7 @@ fn list_names_every_model_with_its_dimensions() {
         ("mobile-manipulator", "8 / 5"),
         ("full-wip", "6 / 3"),
         ("upkie", "9 / 5"),
+        ("ascento", "11 / 3"),
     ] {
         let line = out.lines().find(|l| l.starts_with(name)).unwrap_or_else(|| panic!("{out}"));
         assert!(line.contains(dims), "{line}");
@@ -208,6 +209,8 @@ fn simulate_holds_the_commanded_height_and_refuses_what_it_cannot() {
     assert!(out.contains("position constraints: max |φ(q)|"), "{out}");
     let o = wip(&["simulate", "--model", "upkie", "--height", "0.5"]);
     assert_fails(&o, 2, &["--height 0.5", "0.196 m to 0.359 m"]);
+    let o = wip(&["simulate", "--model", "ascento", "--height", "0.3"]);
+    assert_fails(&o, 2, &["--height 0.3", "0.430 m to 0.500 m"]);
     let o = wip(&["simulate", "--model", "planar-wip", "--height", "0.3"]);
     assert_fails(&o, 2, &["planar-wip has no commanded body height", "upkie"]);
 }

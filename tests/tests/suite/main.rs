@@ -4,6 +4,7 @@
 //! (`snapshots.rs`) and compile-fail (`ui.rs`) suites stay binaries of their own: insta names
 //! snapshot files by module path, and trybuild builds its own crates.
 
+mod ascento;
 mod closed_forms;
 mod constraints;
 mod four_bar;
