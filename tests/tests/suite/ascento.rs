@@ -71,7 +71,8 @@ fn the_null_space_keeps_the_loops_closed_and_the_wheels_rolling() {
     while checked < 20 {
         let q: Q = rng.vector(1.5);
         let s = p.null_space_basis(&q);
-        if !(s.amax() < 20.0) {
+        // Near the singular set (or past it, NaN) S is large and the differences lose digits.
+        if s.amax().is_nan() || s.amax() > 20.0 {
             continue;
         }
         checked += 1;
