@@ -287,9 +287,9 @@ pub fn derive_constraints(
         });
     }
 
-    let null_space::NullSpace { basis: null_space, velocity_map, singular_where } =
-        null_space::solve(sym, model, &rows, &samples, &names)?;
-    let null_space_rate = null_space::rate(sym, &null_space);
+    let solved = null_space::solve(sym, model, &rows, &samples, &names)?;
+    let null_space_rate = null_space::rate(sym, &rows, &solved);
+    let null_space::NullSpace { basis: null_space, velocity_map, singular_where, .. } = solved;
     let closure::Closure { fields, dimension: dim, stop: closure_stop } =
         closure::involutive_closure(sym, &null_space, &samples);
     let holonomic = n - dim;

@@ -19,6 +19,8 @@ pub(super) struct NullSpace {
     pub basis: Vec<Vec<Poly>>,
     pub velocity_map: Option<Vec<Vec<Poly>>>,
     pub singular_where: Option<Poly>,
+    /// The blocks S was solved by, when it was ([`solve_by_blocks`]): Ṡ is solved by them too.
+    pub blocks: Option<Blocks>,
 }
 
 /// Determinants of square minors of `k`, by Laplace expansion along the first remaining row,
@@ -140,37 +142,56 @@ pub(super) fn solve(
                 }
                 h.push(row);
             }
+            let vel_names: Vec<String> =
+                cons.velocities.iter().map(|v| v.ident.to_string()).collect();
+            let undetermined = || ConstraintError {
+                span: cons.velocities[0].ident.span(),
+                message: format!(
+                    "the velocities ({}) do not determine q̇ together with the constraints: \
+                     det [A; H] = 0, so some combination of them is already fixed by A(q) q̇ = 0; \
+                     choose rates the constraints leave free",
+                    vel_names.join(", ")
+                ),
+            };
+            // A determinant that depends on the configuration (a closed loop, a leg whose
+            // height another leg must match) makes S(q) a rational function: 1/det becomes an
+            // atom of its own, computed once per call, and S(q) is singular where det vanishes
+            // (the pose where the chosen velocities stop determining q̇; reported as
+            // `NULL_SPACE_SINGULAR` and by the runtime's checked calls). When ν selects
+            // coordinates the blocks give det [A; H] = ± Π det_b without expanding the whole
+            // determinant, and S (and Ṡ) block by block.
+            if let Some(blocks) = Blocks::of(sym, rows, &h) {
+                if blocks.blocks.iter().any(|b| b.det.is_zero()) {
+                    return Err(undetermined());
+                }
+                if blocks.blocks.iter().any(|b| !is_parameter_monomial(sym, &b.det)) {
+                    let basis = blocks.solve(
+                        sym,
+                        rows,
+                        &blocks.selection(n),
+                        &vec![vec![Poly::zero(); k]; mrows],
+                    );
+                    let det = blocks.determinant(sym);
+                    return Ok(NullSpace {
+                        basis,
+                        velocity_map: Some(h),
+                        singular_where: Some(det),
+                        blocks: Some(blocks),
+                    });
+                }
+            }
             let mut full = rows.to_vec();
             full.extend(h.iter().cloned());
             let all = (1u64 << n) - 1;
             let mut minors = Minors { k: &full, memo: HashMap::new() };
             let det = minors.det(sym, all, all);
-            let vel_names: Vec<String> =
-                cons.velocities.iter().map(|v| v.ident.to_string()).collect();
             if det.is_zero() {
-                return Err(ConstraintError {
-                    span: cons.velocities[0].ident.span(),
-                    message: format!(
-                        "the velocities ({}) do not determine q̇ together with the constraints: \
-                         det [A; H] = 0, so some combination of them is already fixed by A(q) q̇ = 0; \
-                         choose rates the constraints leave free",
-                        vel_names.join(", ")
-                    ),
-                });
+                return Err(undetermined());
             }
-            // A determinant that depends on the configuration (a closed loop, a leg whose
-            // height another leg must match) makes S(q) = adj([A; H]) / det a rational function:
-            // 1/det becomes an atom of its own, computed once per call, and S(q) is singular
-            // where det vanishes (the pose where the chosen velocities stop determining q̇;
-            // reported as `NULL_SPACE_SINGULAR` and by the runtime's checked calls).
+            // The adjugate: S = adj([A; H]) / det.
             let inv_det = sym.reciprocal(&det).ok_or_else(|| internal("zero determinant"))?;
             if !is_parameter_monomial(sym, &det) {
                 singular_where = Some(det.clone());
-            }
-            if singular_where.is_some() {
-                if let Some(s) = solve_by_blocks(sym, rows, &h) {
-                    return Ok(NullSpace { basis: s, velocity_map: Some(h), singular_where });
-                }
             }
             // S_{i,κ} = adj([A;H])_{i, m+κ} / det = (−1)^{i+m+κ} det(minor without row m+κ, col i) / det
             let mut s = vec![vec![Poly::zero(); k]; n];
@@ -188,84 +209,245 @@ pub(super) fn solve(
             (s, Some(h))
         }
     };
-    Ok(NullSpace { basis, velocity_map, singular_where })
+    Ok(NullSpace { basis, velocity_map, singular_where, blocks: None })
 }
 
-/// S(q) block by block, when ν selects coordinates (each row of H a single 1) and the
-/// dependent columns of A(q) can be ordered into blocks, each solved from the blocks before it.
+/// One diagonal block of [A; H] after pairing: the rows it solves for the rates of `cols`.
+pub(super) struct Block {
+    rows: Vec<usize>,
+    cols: Vec<usize>,
+    /// `adjugate[i][r] = (−1)^{i+r} det(A_bb without row r, column i)`.
+    adjugate: Vec<Vec<Poly>>,
+    /// det A_bb expanded, for the tests of zero and of a parameter monomial.
+    det: Poly,
+    /// det A_bb over the shared entries: the same value, as the code computes it.
+    product: Poly,
+    inv_det: Poly,
+}
+
+/// [A; H] as blocks, when ν selects coordinates (each row of H a single 1) and the dependent
+/// columns of A(q) can be ordered into blocks, each solved from the blocks before it.
 ///
 /// The adjugate of the whole [A; H] divides every entry by the full determinant and multiplies
 /// it by a cofactor that carries every other block's determinant as a factor, which the
 /// polynomial arithmetic cannot cancel: for a robot with a loop per leg (four-bar legs, eight
 /// dependent rates) the cofactors, and Ṡ, their derivatives, grow past what expands in minutes.
 /// Solving each block (a loop, a wheel's contact, a rolling row) with its own small adjugate
-/// and 1/det_b keeps each entry the size of its own block's solution. `None` when ν is not a
-/// selection or the dependent columns have no structurally non-singular pairing with the rows
-/// (the adjugate then decides).
-fn solve_by_blocks(sym: &mut Sym, rows: &[Vec<Poly>], h: &[Vec<Poly>]) -> Option<Vec<Vec<Poly>>> {
-    let n = rows.first().map_or(0, Vec::len);
-    let k = h.len();
-    let mut s = vec![vec![Poly::zero(); k]; n];
-    let mut known = vec![false; n];
-    for (kappa, row) in h.iter().enumerate() {
-        let mut ones = row.iter().enumerate().filter(|(_, e)| !e.is_zero());
-        let (j, e) = ones.next()?;
-        if ones.next().is_some() || *e != Poly::one() || known[j] {
+/// and 1/det_b keeps each entry the size of its own block's solution.
+pub(super) struct Blocks {
+    /// `(j, κ)`: ν_κ is q̇_j.
+    selected: Vec<(usize, usize)>,
+    /// In dependency order: each block needs only the rates of the blocks before it.
+    blocks: Vec<Block>,
+    /// The sign of the row and column permutations that make [A; H] block-triangular.
+    negative: bool,
+}
+
+impl Blocks {
+    /// `None` when ν is not a selection or the dependent columns have no structurally
+    /// non-singular pairing with the rows (the whole adjugate then decides).
+    fn of(sym: &mut Sym, rows: &[Vec<Poly>], h: &[Vec<Poly>]) -> Option<Blocks> {
+        let n = rows.first().map_or(0, Vec::len);
+        let mut known = vec![false; n];
+        let mut selected = Vec::with_capacity(h.len());
+        for (kappa, row) in h.iter().enumerate() {
+            let mut ones = row.iter().enumerate().filter(|(_, e)| !e.is_zero());
+            let (j, e) = ones.next()?;
+            if ones.next().is_some() || *e != Poly::one() || known[j] {
+                return None;
+            }
+            known[j] = true;
+            selected.push((j, kappa));
+        }
+        let dependent: Vec<usize> = (0..n).filter(|&j| !known[j]).collect();
+        if dependent.len() != rows.len() {
             return None;
         }
-        s[j][kappa] = Poly::one();
-        known[j] = true;
+        let pairing = pair_rows_with_columns(rows, &dependent)?;
+        let mut blocks = Vec::new();
+        // [A; H] with rows (H's, then each block's) and the columns paired with them is block
+        // lower-triangular, its diagonal blocks H's identity and each A_bb.
+        let mut row_order: Vec<usize> = (rows.len()..n).collect();
+        let mut col_order: Vec<usize> = selected.iter().map(|&(j, _)| j).collect();
+        for block in blocks_in_dependency_order(rows, &dependent, &pairing) {
+            let cols: Vec<usize> = block.iter().map(|&r| dependent[pairing[r]]).collect();
+            let square: Vec<Vec<Poly>> =
+                block.iter().map(|&r| cols.iter().map(|&c| rows[r][c].clone()).collect()).collect();
+            let all = (1u64 << block.len()) - 1;
+            // Expanded, so that a determinant zero only by a trigonometric identity shows.
+            let det = Minors { k: &square, memo: HashMap::new() }.det(sym, all, all);
+            // The solve multiplies entries, not their expansions: each entry of more than one
+            // term an intermediate, so a cofactor of a 4 × 4 block is a handful of products
+            // instead of the expansion of products of sums.
+            let entries: Vec<Vec<Poly>> = square
+                .into_iter()
+                .map(|row| {
+                    row.into_iter().map(|e| if e.len() > 1 { sym.make_var(e) } else { e }).collect()
+                })
+                .collect();
+            let mut minors = Minors { k: &entries, memo: HashMap::new() };
+            let product = minors.det(sym, all, all);
+            let inv_det = if det.is_zero() { Poly::zero() } else { sym.reciprocal(&product)? };
+            let adjugate = (0..block.len())
+                .map(|i| {
+                    (0..block.len())
+                        .map(|r| {
+                            let minor = minors.det(sym, all & !(1 << r), all & !(1 << i));
+                            let minor = if (i + r) % 2 == 1 { sym.neg(&minor) } else { minor };
+                            if minor.len() > 1 {
+                                sym.make_var(minor)
+                            } else {
+                                minor
+                            }
+                        })
+                        .collect()
+                })
+                .collect();
+            row_order.extend(&block);
+            col_order.extend(&cols);
+            blocks.push(Block { rows: block, cols, adjugate, det, product, inv_det });
+        }
+        let negative = odd_permutation(&row_order) != odd_permutation(&col_order);
+        Some(Blocks { selected, blocks, negative })
     }
-    let dependent: Vec<usize> = (0..n).filter(|&j| !known[j]).collect();
-    let m = rows.len();
-    if dependent.len() != m {
-        return None;
+
+    /// The n × k matrix that is 1 where ν_κ is q̇_j and 0 elsewhere.
+    fn selection(&self, n: usize) -> Vec<Vec<Poly>> {
+        let mut s = vec![vec![Poly::zero(); self.selected.len()]; n];
+        for &(j, kappa) in &self.selected {
+            s[j][kappa] = Poly::one();
+        }
+        s
     }
-    let pairing = pair_rows_with_columns(rows, &dependent)?;
-    for block in blocks_in_dependency_order(rows, &dependent, &pairing) {
-        // The block's rows A_bb q̇_b = −Σ_{c outside} A_bc q̇_c, every q̇_c already in terms of ν.
-        let cols: Vec<usize> = block.iter().map(|&r| dependent[pairing[r]]).collect();
-        let mut rhs = vec![vec![Poly::zero(); k]; block.len()];
-        for (b, &r) in block.iter().enumerate() {
-            for c in (0..n).filter(|c| !cols.contains(c)) {
-                if rows[r][c].is_zero() {
-                    continue;
-                }
+
+    /// X with `A X = forcing` and the selected rows of X as `given`: block after block,
+    /// `X_b = A_bb⁻¹ (forcing_b − Σ_{c ∉ b} A_bc X_c)`, every entry a shared intermediate so
+    /// the blocks after it refer to it instead of multiplying its expansion out.
+    fn solve(
+        &self,
+        sym: &mut Sym,
+        rows: &[Vec<Poly>],
+        given: &[Vec<Poly>],
+        forcing: &[Vec<Poly>],
+    ) -> Vec<Vec<Poly>> {
+        let n = given.len();
+        let k = self.selected.len();
+        let mut x = given.to_vec();
+        for block in &self.blocks {
+            let mut rhs = vec![vec![Poly::zero(); k]; block.rows.len()];
+            for (b, &r) in block.rows.iter().enumerate() {
                 for kappa in 0..k {
-                    if s[c][kappa].is_zero() {
+                    rhs[b][kappa] = forcing[r][kappa].clone();
+                }
+                for c in (0..n).filter(|c| !block.cols.contains(c)) {
+                    if rows[r][c].is_zero() {
                         continue;
                     }
-                    let t = sym.mul(&rows[r][c], &s[c][kappa]);
-                    rhs[b][kappa] = sym.sub(&rhs[b][kappa], &t);
+                    for kappa in 0..k {
+                        if x[c][kappa].is_zero() {
+                            continue;
+                        }
+                        let t = sym.mul(&rows[r][c], &x[c][kappa]);
+                        rhs[b][kappa] = sym.sub(&rhs[b][kappa], &t);
+                    }
+                }
+                // Multiplied by every cofactor of the block's column: computed once.
+                for e in &mut rhs[b] {
+                    if e.len() > 1 {
+                        *e = sym.make_var(std::mem::take(e));
+                    }
+                }
+            }
+            for (i, &col) in block.cols.iter().enumerate() {
+                for kappa in 0..k {
+                    let mut acc = Poly::zero();
+                    for (r, rhs_r) in rhs.iter().enumerate() {
+                        if rhs_r[kappa].is_zero() || block.adjugate[i][r].is_zero() {
+                            continue;
+                        }
+                        let t = sym.mul(&block.adjugate[i][r], &rhs_r[kappa]);
+                        acc = sym.add(&acc, &t);
+                    }
+                    let rate = sym.mul(&acc, &block.inv_det);
+                    x[col][kappa] = sym.share(rate);
                 }
             }
         }
-        let square: Vec<Vec<Poly>> =
-            block.iter().map(|&r| cols.iter().map(|&c| rows[r][c].clone()).collect()).collect();
-        let all = (1u64 << block.len()) - 1;
-        let mut minors = Minors { k: &square, memo: HashMap::new() };
-        let det = minors.det(sym, all, all);
-        let inv_det = sym.reciprocal(&det)?;
-        // q̇_b = adj(A_bb) rhs / det_b, adj(A_bb)_{i,r} = (−1)^{i+r} det(without row r, col i).
-        for (i, &col) in cols.iter().enumerate() {
-            for kappa in 0..k {
-                let mut acc = Poly::zero();
-                for (r, rhs_r) in rhs.iter().enumerate() {
-                    if rhs_r[kappa].is_zero() {
+        x
+    }
+
+    /// det [A; H] = ± Π det_b, each factor shared.
+    fn determinant(&self, sym: &mut Sym) -> Poly {
+        let mut det = Poly::one();
+        for block in &self.blocks {
+            let factor = sym.share(block.product.clone());
+            det = sym.mul(&det, &factor);
+        }
+        if self.negative {
+            sym.neg(&det)
+        } else {
+            det
+        }
+    }
+
+    /// Ṡ from the derivative of A S = 0 and H S = I: ∂S/∂q_j solves A X = −(∂A/∂q_j) S with the
+    /// selected rows of X zero, by the same blocks (their adjugates and 1/det_b), and
+    /// Ṡ = Σ_j (∂S/∂q_j) q̇_j; so Ṡ is the size of S times the few terms of ∂A/∂q_j instead of
+    /// the derivative of every quotient in S. Each ∂S/∂q_j is free of rates, so the rates stay
+    /// outside the shared intermediates, where the reduced forms substitute q̇ = S ν.
+    fn rate(&self, sym: &mut Sym, rows: &[Vec<Poly>], basis: &[Vec<Poly>]) -> Vec<Vec<Poly>> {
+        let n = basis.len();
+        let k = self.selected.len();
+        let mut rate = vec![vec![Poly::zero(); k]; n];
+        for j in 0..n {
+            let mut forcing = vec![vec![Poly::zero(); k]; rows.len()];
+            let mut any = false;
+            for (r, row) in rows.iter().enumerate() {
+                for (c, a) in row.iter().enumerate() {
+                    let d = sym.diff(a, j);
+                    if d.is_zero() {
                         continue;
                     }
-                    let cofactor = minors.det(sym, all & !(1 << r), all & !(1 << i));
-                    let t = sym.mul(&cofactor, &rhs_r[kappa]);
-                    acc = if (i + r) % 2 == 0 { sym.add(&acc, &t) } else { sym.sub(&acc, &t) };
+                    for kappa in 0..k {
+                        if basis[c][kappa].is_zero() {
+                            continue;
+                        }
+                        let t = sym.mul(&d, &basis[c][kappa]);
+                        forcing[r][kappa] = sym.sub(&forcing[r][kappa], &t);
+                        any = true;
+                    }
                 }
-                // Shared, so the blocks after this one (and Ṡ, by the chain rule on the
-                // intermediate) refer to the rate instead of multiplying its expansion out.
-                let rate = sym.mul(&acc, &inv_det);
-                s[col][kappa] = sym.share(rate);
+            }
+            if !any {
+                continue;
+            }
+            let partial = self.solve(sym, rows, &vec![vec![Poly::zero(); k]; n], &forcing);
+            let v = sym.vel(j);
+            for (i, row) in partial.iter().enumerate() {
+                for (kappa, e) in row.iter().enumerate() {
+                    if e.is_zero() {
+                        continue;
+                    }
+                    let t = sym.mul(e, &v);
+                    rate[i][kappa] = sym.add(&rate[i][kappa], &t);
+                }
+            }
+        }
+        rate
+    }
+}
+
+/// Whether the permutation `p` (of 0..p.len()) is odd (counted by its inversions).
+fn odd_permutation(p: &[usize]) -> bool {
+    let mut odd = false;
+    for i in 0..p.len() {
+        for j in i + 1..p.len() {
+            if p[i] > p[j] {
+                odd = !odd;
             }
         }
     }
-    Some(s)
+    odd
 }
 
 /// A perfect pairing of the rows with the dependent columns through structurally non-zero
@@ -378,8 +560,12 @@ fn blocks_in_dependency_order(
     t.blocks
 }
 
-/// Ṡ = Σ_j ∂S/∂q_j q̇_j, velocity atoms q̇_j.
-pub(super) fn rate(sym: &mut Sym, null_space: &[Vec<Poly>]) -> Vec<Vec<Poly>> {
+/// Ṡ: by the blocks S was solved by, or Σ_j ∂S/∂q_j q̇_j (velocity atoms q̇_j).
+pub(super) fn rate(sym: &mut Sym, rows: &[Vec<Poly>], null_space: &NullSpace) -> Vec<Vec<Poly>> {
+    if let Some(blocks) = &null_space.blocks {
+        return blocks.rate(sym, rows, &null_space.basis);
+    }
+    let null_space = &null_space.basis;
     let n = null_space.len();
     let k = null_space.first().map_or(0, Vec::len);
     let mut null_space_rate = vec![vec![Poly::zero(); k]; n];
