@@ -1,5 +1,5 @@
 //! Run time of the generated dynamics against baselines measured in the same run:
-//! `cargo bench -p wip-tests --bench dynamics`.
+//! `cargo bench -p wip-tests --features bench --bench dynamics`.
 //!
 //! For the planar WIP, the two-link arm and the 6-link spatial chain, criterion times one call of
 //! each implementation of M(q) and of C(q, q̇) q̇ + G(q):
@@ -389,7 +389,7 @@ fn print_table(since: SystemTime) {
 
 fn main() {
     let since = SystemTime::now();
-    // Short runs, so the whole `cargo bench -p wip-tests` takes a few minutes on 2 cores; command
+    // Short runs, so the whole `cargo bench -p wip-tests --features bench` takes a few minutes on 2 cores; command
     // line options (`--sample-size`, `--measurement-time`, ...) still override these.
     let mut c = Criterion::default()
         .sample_size(30)

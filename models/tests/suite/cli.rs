@@ -1286,7 +1286,7 @@ fn check_reports_the_forms_and_costs_of_a_urdf() {
 
 #[test]
 fn check_names_the_line_of_a_urdf_error() {
-    let file = in_workspace("tests/ui/urdf/zero_axis.urdf");
+    let file = in_workspace("tests/ui/cases/urdf/zero_axis.urdf");
     let o = wip(&["check", &file]);
     assert_fails(
         &o,
@@ -1341,7 +1341,7 @@ fn check_and_equations_refuse_bad_input() {
         assert_fails(&wip_in(&dir, args), 2, needles);
     }
     // A URDF that does not derive is bad input to `equations`.
-    let zero_axis = in_workspace("tests/ui/urdf/zero_axis.urdf");
+    let zero_axis = in_workspace("tests/ui/cases/urdf/zero_axis.urdf");
     assert_fails(&wip(&["equations", "--urdf", &zero_axis]), 2, &[":7:5: "]);
     assert!(leftovers(&dir, &["notes.txt", "page.xml", "empty.rs"]).is_empty(), "writes nothing");
 }

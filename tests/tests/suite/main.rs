@@ -1,8 +1,8 @@
 //! The integration tests of the generated dynamics, one module per subject, built as one test
 //! binary: every module links the same `wip-models` and instantiates the same generic runtime
 //! code, so one binary compiles and links that once instead of sixteen times. The snapshot
-//! (`snapshots.rs`) and compile-fail (`ui.rs`) suites stay binaries of their own: insta names
-//! snapshot files by module path, and trybuild builds its own crates.
+//! (`snapshots.rs`) suite stays a binary of its own (insta names snapshot files by module path), and
+//! the compile-fail cases are the package `tests/ui` (trybuild builds its own crate).
 
 mod ascento;
 mod closed_forms;

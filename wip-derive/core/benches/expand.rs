@@ -1,6 +1,6 @@
 //! Expansion time of `#[derive(Model)]`: the engine (`wip_derive_core::expand`, parse → check →
 //! derive → schedule → emit) called directly on a `syn::DeriveInput`, as the proc macro calls it.
-//! `cargo bench -p wip-derive-core --bench expand`.
+//! `cargo bench -p wip-derive-core --features bench --bench expand`.
 //!
 //! Inputs: the struct carrying `#[model(...)]` in each of `models/src/*.rs`, and spatial chains of
 //! 2 to 7 links with every parameter symbolic, built with `quote!` as in

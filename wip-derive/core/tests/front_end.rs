@@ -585,7 +585,7 @@ fn unchecked_ctxt_panics() {
 }
 
 /// On error, the derive emits stub impls next to the `compile_error!`s, with the sizes as
-/// written, so the model's uses add no errors of their own (`tests/ui/model/error_then_used.rs`
+/// written, so the model's uses add no errors of their own (`tests/ui/cases/model/error_then_used.rs`
 /// shows the effect).
 #[test]
 fn fallback_stubs_have_the_sizes_written() {

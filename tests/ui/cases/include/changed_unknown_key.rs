@@ -1,7 +1,7 @@
 // A variant changes an included body but misspells a key; and uses a parameter it lacks.
 
 #[derive(wip_runtime::Model)]
-#[model(include = "../../../models/descriptions/full_wip.rs")]
+#[model(include = "../../../../models/descriptions/full_wip.rs")]
 #[body(name = pendulum, mas = m2)]
 pub struct Variant {
     pub m_p: f64, pub i_pz: f64, pub m_w: f64, pub i_w: f64, pub i_wd: f64, pub r: f64,
