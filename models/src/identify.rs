@@ -534,7 +534,9 @@ pub fn identify(experiment: &Experiment) -> Result<Identification, IdentifyError
 
 /// The unit of a base parameter from its leading standard parameter (`link.m`, `link.mc_x`,
 /// `link.I_yy`; the regrouped terms share its unit).
-fn unit(name: &str) -> &'static str {
+// pub for the tests in models/tests/suite/identify.rs
+#[doc(hidden)]
+pub fn unit(name: &str) -> &'static str {
     let leading = name.split(" + ").next().unwrap_or(name);
     match leading.rsplit('.').next() {
         Some(p) if p.starts_with("mc_") => "kg·m",
@@ -611,52 +613,3 @@ impl fmt::Display for IdentifyError {
 }
 
 impl std::error::Error for IdentifyError {}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use wip_runtime::simulate::InputMap;
-
-    /// The experiment's B is the registry's, so `wip identify` drives the robot that
-    /// `wip simulate -m planar-wip` does.
-    #[test]
-    fn input_matrix_is_the_registry_one() {
-        let model = PlanarWip { r: 0.1, ..PlanarWip::default() };
-        let scenario = crate::cli::registry::planar_wip(model.clone());
-        for q in [Vector2::zeros(), Vector2::new(0.7, -1.3), Vector2::new(-2.0, 2.9)] {
-            assert_eq!(input_matrix(&model), scenario.plant.input.input_matrix(&q));
-        }
-    }
-
-    /// The multisine's RMS over many periods of its slowest component is the one asked for.
-    #[test]
-    fn excitation_has_the_requested_rms() {
-        let (dt, n) = (1e-3, 400_000);
-        let mean_square =
-            (0..n).map(|i| excitation(0.5, i as f64 * dt).powi(2)).sum::<f64>() / n as f64;
-        assert!((mean_square.sqrt() - 0.5).abs() < 5e-3, "RMS {}", mean_square.sqrt());
-    }
-
-    /// Box–Muller over SplitMix64: mean 0 and variance 1 to within 4 standard errors of each
-    /// over 10⁵ draws, and the same seed gives the same draws.
-    #[test]
-    fn gaussian_is_standard_normal_and_seeded() {
-        let n = 100_000;
-        let mut g = Gaussian::new(7);
-        let draws: Vec<f64> = (0..n).map(|_| g.sample()).collect();
-        let mean = draws.iter().sum::<f64>() / n as f64;
-        let variance = draws.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
-        assert!(mean.abs() < 4.0 / (n as f64).sqrt(), "mean {mean}");
-        assert!((variance - 1.0).abs() < 4.0 * (2.0 / n as f64).sqrt(), "variance {variance}");
-        let mut again = Gaussian::new(7);
-        assert!(draws[..10].iter().all(|&x| x == again.sample()));
-    }
-
-    #[test]
-    fn units_follow_the_leading_standard_parameter() {
-        assert_eq!(unit("platform.m + wheels.m + (1/r^2)*wheels.I_yy + pendulum.m"), "kg");
-        assert_eq!(unit("wheels.mc_x"), "kg·m");
-        assert_eq!(unit("pendulum.I_yy"), "kg·m²");
-        assert_eq!(unit("upper.mc_x + (l1)*fore.m"), "kg·m");
-    }
-}

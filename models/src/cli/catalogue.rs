@@ -72,7 +72,9 @@ fn field_docs(type_name: &str) -> Vec<(String, String)> {
 
 /// Splits `Wheel radius r (m).` into `("m", "Wheel radius r")`: the unit is the last
 /// parenthesised group.
-fn unit_and_meaning(doc: &str) -> (String, String) {
+// pub for the tests in models/tests/suite/cli_catalogue.rs
+#[doc(hidden)]
+pub fn unit_and_meaning(doc: &str) -> (String, String) {
     let doc = doc.trim().trim_end_matches('.');
     match (doc.rfind('('), doc.rfind(')')) {
         (Some(open), Some(close)) if open < close => {
@@ -138,28 +140,4 @@ pub fn toml(model: &str, type_name: &str, parameters: &[ParameterDoc]) -> String
         let _ = write!(out, "\n# {}{unit}\n{} = {:?}\n", p.meaning, p.name, p.default);
     }
     out
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn units_come_from_the_last_parenthesis() {
-        assert_eq!(unit_and_meaning("Wheel radius r (m)."), ("m".into(), "Wheel radius r".into()));
-        assert_eq!(
-            unit_and_meaning("Chassis inertia (kg·m²), same about every axis."),
-            ("kg·m²".into(), "Chassis inertia, same about every axis".into())
-        );
-        assert_eq!(unit_and_meaning("No unit."), (String::new(), "No unit".into()));
-    }
-
-    #[test]
-    fn every_parameter_of_every_model_has_a_unit_and_a_meaning() {
-        for e in crate::cli::registry::MODELS {
-            for p in (e.parameter_docs)() {
-                assert!(!p.unit.is_empty() && !p.meaning.is_empty(), "{}: {p:?}", e.name);
-            }
-        }
-    }
 }

@@ -35,7 +35,9 @@ pub fn run(args: &IdentifyArgs) -> Result<String, CliError> {
 }
 
 /// `x` with about five significant digits: fixed-point in [1e-3, 1e5), scientific otherwise.
-fn significant(x: f64) -> String {
+// pub for the tests in models/tests/suite/cli_identify.rs
+#[doc(hidden)]
+pub fn significant(x: f64) -> String {
     let magnitude = x.abs();
     if magnitude == 0.0 {
         "0".into()
@@ -48,7 +50,9 @@ fn significant(x: f64) -> String {
 }
 
 /// `x` as [`significant`] writes it, without trailing zeros: `10`, `0.02`, `1.5`.
-fn short(x: f64) -> String {
+// pub for the tests in models/tests/suite/cli_identify.rs
+#[doc(hidden)]
+pub fn short(x: f64) -> String {
     let text = significant(x);
     if text.contains('.') && !text.contains('e') {
         text.trim_end_matches('0').trim_end_matches('.').to_string()
@@ -150,27 +154,4 @@ pub fn report(id: &Identification) -> String {
          zero)"
     );
     out
-}
-
-#[cfg(test)]
-mod tests {
-    use super::{short, significant};
-
-    #[test]
-    fn significant_digits() {
-        for (x, text) in [
-            (0.0, "0"),
-            (6.9, "6.9000"),
-            (-0.012345, "-0.012345"),
-            (1500.0, "1500.0"),
-            (1e-5, "1.0000e-5"),
-            (2.5e7, "2.5000e7"),
-        ] {
-            assert_eq!(significant(x), text);
-        }
-        assert_eq!(short(10.0), "10");
-        assert_eq!(short(0.02), "0.02");
-        assert_eq!(short(9.999999999999998), "10");
-        assert_eq!(short(1e-5), "1.0000e-5");
-    }
 }

@@ -220,7 +220,13 @@ fn read_urdf_text(
 }
 
 /// `#[model(urdf = "<path>", ...)] struct <ident> {}`.
-fn urdf_input(path: &str, ident: &Ident, options: &UrdfOptions) -> Result<DeriveInput, CliError> {
+// pub for the tests in models/tests/suite/cli_inspect.rs
+#[doc(hidden)]
+pub fn urdf_input(
+    path: &str,
+    ident: &Ident,
+    options: &UrdfOptions,
+) -> Result<DeriveInput, CliError> {
     let urdf = LitStr::new(path, Span::call_site());
     let mut entries = vec![quote!(urdf = #urdf)];
     if let Some(text) = &options.coordinates {
@@ -390,43 +396,4 @@ pub fn report(file: &str, e: &Expansion) -> String {
         );
     }
     out
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn robot_names_become_type_names() {
-        for (robot, ident) in [
-            ("ur5_robot", "Ur5Robot"),
-            ("panda", "Panda"),
-            ("solo-12 leg", "Solo12Leg"),
-            ("2dof", "Robot2dof"),
-            ("", "Robot"),
-            ("Self", "RobotSelf"),
-            ("ロボット", "Robot"),
-        ] {
-            assert_eq!(type_name(robot), ident, "{robot}");
-        }
-    }
-
-    #[test]
-    fn options_are_parsed_as_inside_the_attribute() {
-        let options = UrdfOptions {
-            base: Some("trans_x(x), rot_z(-psi)".into()),
-            coordinates: Some("x, psi".into()),
-            gravity: Some("0, 0, -9.81".into()),
-        };
-        let input = urdf_input("/r.urdf", &type_name("r"), &options).unwrap();
-        let attr = quote::ToTokens::to_token_stream(&input.attrs[0]).to_string();
-        assert_eq!(
-            attr,
-            "# [model (urdf = \"/r.urdf\" , coordinates (x , psi) , base = [trans_x (x) , \
-             rot_z (- psi)] , gravity = [0 , 0 , - 9.81])]"
-        );
-        let bad = UrdfOptions { base: Some("trans_x(x".into()), ..UrdfOptions::default() };
-        let error = urdf_input("/r.urdf", &type_name("r"), &bad).unwrap_err();
-        assert!(matches!(&error, CliError::Input(m) if m.starts_with("--base `trans_x(x`: ")));
-    }
 }

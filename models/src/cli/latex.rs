@@ -90,7 +90,9 @@ fn entry(label: &str, expr: &str) -> String {
 
 /// About how many characters `term` typesets: markup (braces, `^`, `_`, spaces) counts
 /// nothing, a macro (`\alpha`, `\sin`) two, so line breaks follow what the reader sees.
-fn visible(term: &str) -> usize {
+// pub for the tests in models/tests/suite/cli_latex.rs
+#[doc(hidden)]
+pub fn visible(term: &str) -> usize {
     let mut count = 0;
     let mut chars = term.chars().peekable();
     while let Some(c) = chars.next() {
@@ -112,7 +114,9 @@ fn visible(term: &str) -> usize {
 
 /// `expr` split before every `+` and `-` between terms (outside braces and parentheses), each
 /// piece keeping its sign: `a + b (c - d)` gives `a`, ` + b (c - d)`.
-fn terms(expr: &str) -> Vec<&str> {
+// pub for the tests in models/tests/suite/cli_latex.rs
+#[doc(hidden)]
+pub fn terms(expr: &str) -> Vec<&str> {
     let bytes = expr.as_bytes();
     let mut pieces = Vec::new();
     let mut depth = 0i32;
@@ -248,34 +252,4 @@ fn unicode(c: char) -> Option<&'static str> {
         '\u{0307}' => "\\dot{}",
         _ => return None,
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn terms_split_only_between_terms() {
-        assert_eq!(
-            terms("-a + \\frac{b - c}{2} - \\cos(q_1 + q_2) d"),
-            ["-a", " + \\frac{b - c}{2}", " - \\cos(q_1 + q_2) d"]
-        );
-    }
-
-    #[test]
-    fn long_entries_are_broken_and_unicode_is_mapped() {
-        let long: Vec<String> = (0..100).map(|i| format!("m_{{{i}}} l")).collect();
-        let derived = format!(
-            "% X: q = (θ)\n\\begin{{aligned}}\nM_{{11}} &= {} \\\\\n\\end{{aligned}}\nΔ* = ν\n",
-            long.join(" + ")
-        );
-        let out = fragment("--model", "x", "X", &derived);
-        assert!(out.is_ascii(), "{out}");
-        let lines = out.lines().filter(|l| l.contains('&'));
-        assert!(lines.clone().count() > 5, "{out}");
-        assert!(lines.clone().all(|l| visible(l) <= LINE_BUDGET + 20), "{out}");
-        assert!(out.contains("% \\Delta* = \\nu"), "{out}");
-        assert!(out.contains("\\\\\n&\\quad  + m_{"), "continuation lines: {out}");
-        assert!(out.contains(" + m_{99} l\n\\end{align*}"), "{out}");
-    }
 }

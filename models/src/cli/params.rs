@@ -42,7 +42,9 @@ pub fn parse_assignment(text: &str) -> Result<(String, f64), String> {
 }
 
 /// Levenshtein distance between `a` and `b`, by characters.
-fn edit_distance(a: &str, b: &str) -> usize {
+// pub for the tests in models/tests/suite/cli_params.rs
+#[doc(hidden)]
+pub fn edit_distance(a: &str, b: &str) -> usize {
     let b: Vec<char> = b.chars().collect();
     let mut row: Vec<usize> = (0..=b.len()).collect();
     for (i, ca) in a.chars().enumerate() {
@@ -340,30 +342,5 @@ fn set_text(assignments: &[Assignment]) -> String {
         let list: Vec<String> =
             assignments.iter().map(|a| format!("{} = {}", a.name, a.value)).collect();
         format!(" (parameters set: {})", list.join(", "))
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn suggestions_find_typos_and_nothing_else() {
-        let names = ["planar-wip", "pendulum", "full-wip", "cart-pole"];
-        assert_eq!(did_you_mean("planar-wp", names), Some("planar-wip"));
-        assert_eq!(did_you_mean("PlanarWip", names), Some("planar-wip"));
-        assert_eq!(did_you_mean("pendulm", names), Some("pendulum"));
-        assert_eq!(did_you_mean("quadcopter", names), None);
-        assert_eq!(edit_distance("kitten", "sitting"), 3);
-    }
-
-    #[test]
-    fn numbers_and_assignments() {
-        assert_eq!(parse_assignment("m = 2.5"), Ok(("m".into(), 2.5)));
-        assert!(parse_assignment("m").is_err());
-        assert!(parse_assignment("m=nan").unwrap_err().contains("not finite"));
-        assert!(parse_number("--duration", "inf").is_err());
-        assert_eq!(parse_list("--q0", "0,-1.5, 2"), Ok(vec![0.0, -1.5, 2.0]));
-        assert!(parse_list("--q0", "0,,1").is_err());
     }
 }

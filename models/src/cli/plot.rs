@@ -261,7 +261,9 @@ pub fn draw<DB: DrawingBackend>(
 
 /// A constant panel (a saturated input, no push) gets a range of ±10 % of its value, at least
 /// ±1, so its ticks are a few round numbers rather than the digits of rounding noise.
-fn widen((lo, hi): (f64, f64)) -> (f64, f64) {
+// pub for the tests in models/tests/suite/cli_plot.rs
+#[doc(hidden)]
+pub fn widen((lo, hi): (f64, f64)) -> (f64, f64) {
     let scale = lo.abs().max(hi.abs()).max(1.0);
     if hi - lo > 1e-6 * scale {
         return (lo, hi);
@@ -272,7 +274,9 @@ fn widen((lo, hi): (f64, f64)) -> (f64, f64) {
 }
 
 /// A tick step near a sixth of `span`: 1, 2 or 5 times a power of ten.
-fn nice_step(span: f64) -> f64 {
+// pub for the tests in models/tests/suite/cli_plot.rs
+#[doc(hidden)]
+pub fn nice_step(span: f64) -> f64 {
     if !(span.is_finite() && span > 0.0) {
         return 1.0;
     }
@@ -302,34 +306,5 @@ pub fn tick(v: f64, step: f64) -> String {
     match s.strip_prefix('-') {
         Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
         _ => s,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn ticks_never_read_minus_zero() {
-        assert_eq!(tick(-0.0, 0.1), "0.0");
-        assert_eq!(tick(-0.00001, 0.1), "0.0");
-        assert_eq!(tick(-0.2, 0.1), "-0.2");
-        assert_eq!(tick(-0.25, 0.05), "-0.25");
-        assert_eq!(tick(1500.0, 500.0), "1500");
-        assert_eq!(tick(-0.4, 2.0), "0");
-    }
-
-    #[test]
-    fn constant_panels_get_a_readable_range() {
-        assert_eq!(widen((2.0 - 1e-12, 2.0 + 1e-12)), (1.0, 3.0));
-        assert_eq!(widen((-1e-12, 1e-12)), (-1.0, 1.0));
-        assert_eq!(widen((0.0, 0.5)), (0.0, 0.5));
-    }
-
-    #[test]
-    fn steps_are_round() {
-        assert_eq!(nice_step(6.0), 1.0);
-        assert_eq!(nice_step(12.0), 2.0);
-        assert_eq!(nice_step(0.3), 0.05);
     }
 }

@@ -365,7 +365,9 @@ fn pendulum(model: Pendulum) -> Scenario<Driven<Pendulum, 1, 1>, 1, 1, 1, 2> {
 /// The planar WIP driven by the total wheel torque τ (N·m, its `#[input]`): the motors sit
 /// between the wheels and the body, so τ does virtual work on the relative angle x/r − α and the
 /// generated B = [1/r, −1]ᵀ. The LQR is the one of `wip-runtime`'s control tests.
-pub(crate) fn planar_wip(model: PlanarWip) -> Scenario<Driven<PlanarWip, 2, 1>, 2, 2, 1, 4> {
+// pub for the tests in models/tests/suite/identify.rs
+#[doc(hidden)]
+pub fn planar_wip(model: PlanarWip) -> Scenario<Driven<PlanarWip, 2, 1>, 2, 2, 1, 4> {
     let mut s = Scenario::actuated(model);
     s.q0 = Vector2::new(0.0, 10f64.to_radians());
     s.lqr = full_lqr([1.0, 100.0, 1.0, 1.0], 1.0);

@@ -186,8 +186,10 @@ pub(crate) type ConfigurationFn<const NQ: usize, const NU: usize> =
     std::sync::Arc<dyn Fn(&SVector<f64, NQ>) -> SVector<f64, NU>>;
 
 /// One model ready to simulate: `x = (q, ν)`, `NX = NQ + NV`.
-pub(crate) struct Scenario<P, const NQ: usize, const NV: usize, const NU: usize, const NX: usize> {
-    pub(crate) plant: P,
+// pub for the tests in models/tests/suite/identify.rs
+#[doc(hidden)]
+pub struct Scenario<P, const NQ: usize, const NV: usize, const NU: usize, const NX: usize> {
+    pub plant: P,
     pub(crate) coordinates: Vec<String>,
     pub(crate) angles: Vec<bool>,
     pub(crate) velocities: Vec<String>,

@@ -23,18 +23,22 @@ const SECTION: &str = "3.2";
 
 /// One kinematic sample: a full WIP with random geometry and state, and the mobile platform with
 /// the same wheel radius and track.
-struct Sample {
-    full: FullWip,
+// pub (with the fields the tests read) for the tests in models/tests/suite/verify/kinematics.rs
+#[doc(hidden)]
+pub struct Sample {
+    pub full: FullWip,
     platform: MobilePlatform,
     /// FullWip's q = (x, y, θ, α, θ_r, θ_l).
-    q: Vector6<f64>,
+    pub q: Vector6<f64>,
     /// (v, ω) (m/s, rad/s).
     vw: Vector2<f64>,
     /// A rate vector that violates the constraints, for the unit test of the rows (SI).
     qd_free: SVector<f64, 5>,
 }
 
-fn samples(count: usize) -> Vec<Sample> {
+// pub for the tests in models/tests/suite/verify/kinematics.rs
+#[doc(hidden)]
+pub fn samples(count: usize) -> Vec<Sample> {
     let mut rng = Rng::new(0x5eed_0032);
     (0..count)
         .map(|_| {
@@ -63,7 +67,9 @@ const ROWS: [usize; 5] = [0, 1, 2, 4, 5];
 
 /// `W(q)`: generated rates of (x, y, θ, θ_r, θ_l) per unit wheel rate (5 × 2), from FullWip's
 /// rolling-derived S(q).
-fn wheel_rate_map(s: &Sample) -> SMatrix<f64, 5, 2> {
+// pub for the tests in models/tests/suite/verify/kinematics.rs
+#[doc(hidden)]
+pub fn wheel_rate_map(s: &Sample) -> SMatrix<f64, 5, 2> {
     let sf = s.full.null_space_basis(&s.q);
     let vw_cols = SMatrix::<f64, 6, 2>::from_fn(|i, j| sf[(i, j)]);
     let wheels = Matrix2::new(sf[(4, 0)], sf[(4, 1)], sf[(5, 0)], sf[(5, 1)]);
@@ -73,14 +79,18 @@ fn wheel_rate_map(s: &Sample) -> SMatrix<f64, 5, 2> {
 }
 
 /// Generated rates of (x, y, θ, θ_r, θ_l) per unit (v, ω) (5 × 2), from FullWip's S(q).
-fn velocity_map(s: &Sample) -> SMatrix<f64, 5, 2> {
+// pub for the tests in models/tests/suite/verify/kinematics.rs
+#[doc(hidden)]
+pub fn velocity_map(s: &Sample) -> SMatrix<f64, 5, 2> {
     let sf = s.full.null_space_basis(&s.q);
     SMatrix::from_fn(|i, j| sf[(ROWS[i], j)])
 }
 
 /// Eq. 3.5 as printed: `A(q)` rows (3.2), (3.3), (3.4), q = (x_o, y_o, θ, θ_r, θ_l); d is the
 /// platform width (full track), r the wheel radius.
-fn a_3_5(r: f64, d: f64, theta: f64) -> SMatrix<f64, 3, 5> {
+// pub for the tests in models/tests/suite/verify/kinematics.rs
+#[doc(hidden)]
+pub fn a_3_5(r: f64, d: f64, theta: f64) -> SMatrix<f64, 3, 5> {
     let (s, c) = theta.sin_cos();
     SMatrix::<f64, 3, 5>::from_row_slice(&[
         -s,
@@ -102,7 +112,9 @@ fn a_3_5(r: f64, d: f64, theta: f64) -> SMatrix<f64, 3, 5> {
 }
 
 /// Eqs. 3.8 and 3.19 (the same matrix): `S(q)`, columns s_1, s_2 per unit θ̇_r, θ̇_l.
-fn s_3_8(r: f64, d: f64, theta: f64) -> SMatrix<f64, 5, 2> {
+// pub for the tests in models/tests/suite/verify/kinematics.rs
+#[doc(hidden)]
+pub fn s_3_8(r: f64, d: f64, theta: f64) -> SMatrix<f64, 5, 2> {
     let (s, c) = theta.sin_cos();
     SMatrix::<f64, 5, 2>::from_row_slice(&[
         r / 2.0 * c,
@@ -119,7 +131,9 @@ fn s_3_8(r: f64, d: f64, theta: f64) -> SMatrix<f64, 5, 2> {
 }
 
 /// Eq. 3.20 as printed: `[φ_r, φ_l] = [[1/r, 1/d], [1/r, −1/d]] [v, ω]`.
-fn wheel_rates_3_20(r: f64, d: f64, vw: &Vector2<f64>) -> Vector2<f64> {
+// pub for the tests in models/tests/suite/verify/kinematics.rs
+#[doc(hidden)]
+pub fn wheel_rates_3_20(r: f64, d: f64, vw: &Vector2<f64>) -> Vector2<f64> {
     Matrix2::new(1.0 / r, 1.0 / d, 1.0 / r, -1.0 / d) * vw
 }
 
@@ -155,7 +169,9 @@ fn map_3_21_corrected(r: f64, d: f64, theta: f64) -> SMatrix<f64, 5, 2> {
 
 /// The unit test: `eval(λ)` evaluates a hand formula with every length × λ and returns the
 /// result converted back to SI; consistent when λ = 1 and λ = 1000 agree.
-fn units<const R: usize, const C: usize>(eval: impl Fn(f64) -> SMatrix<f64, R, C>) -> Units {
+// pub for the tests in models/tests/suite/verify/kinematics.rs
+#[doc(hidden)]
+pub fn units<const R: usize, const C: usize>(eval: impl Fn(f64) -> SMatrix<f64, R, C>) -> Units {
     if rel_all(&eval(1.0), &eval(1000.0)) <= EXACT {
         Units::Consistent
     } else {
@@ -165,7 +181,9 @@ fn units<const R: usize, const C: usize>(eval: impl Fn(f64) -> SMatrix<f64, R, C
 
 /// Largest relative |row · S_full| over the samples: the chapter's constraint rows (in the
 /// platform's coordinates) against the generated null space.
-fn rows_against_null_space<const K: usize>(
+// pub for the tests in models/tests/suite/verify/kinematics.rs
+#[doc(hidden)]
+pub fn rows_against_null_space<const K: usize>(
     samples: &[Sample],
     rows: impl Fn(&Sample) -> SMatrix<f64, K, 5>,
 ) -> f64 {
@@ -695,52 +713,4 @@ pub fn rows(count: usize) -> Vec<Row> {
         "",
     ));
     rows
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn eq_3_20_is_off_by_the_factor_2r_over_d_squared_in_its_omega_column() {
-        for s in samples(6) {
-            let (r, d) = (s.full.r, s.full.d);
-            let generated = velocity_map(&s)[(3, 1)];
-            let chapter = wheel_rates_3_20(r, d, &Vector2::new(0.0, 1.0))[0];
-            assert!(rel(chapter / generated, 2.0 * r / (d * d)) < 1e-12, "{chapter} / {generated}");
-            // Its v column is right.
-            assert!(
-                rel(wheel_rates_3_20(r, d, &Vector2::new(1.0, 0.0))[0], velocity_map(&s)[(3, 0)])
-                    < 1e-12
-            );
-        }
-    }
-
-    #[test]
-    fn a_wrong_hand_row_or_null_space_is_flagged() {
-        let samples = samples(6);
-        // 3.3 with −d/2 for +d/2 (the other wheel's sign).
-        let wrong = rows_against_null_space(&samples, |s| {
-            SMatrix::<f64, 1, 5>::from_fn(|_, j| a_3_5(s.full.r, -s.full.d, s.q[2])[(1, j)])
-        });
-        assert!(wrong > 1e-3, "{wrong}");
-        // 3.8 with r for r/2 in the x row.
-        let worst = samples
-            .iter()
-            .map(|s| {
-                let mut m = s_3_8(s.full.r, s.full.d, s.q[2]);
-                m[(0, 0)] *= 2.0;
-                rel_all(&wheel_rate_map(s), &m)
-            })
-            .fold(0.0, f64::max);
-        assert!(worst > 1e-3, "{worst}");
-    }
-
-    #[test]
-    fn the_unit_test_tells_a_consistent_formula_from_an_inconsistent_one() {
-        let (r, d) = (0.1, 0.4);
-        // ω d/(2r) is rad/s; ω/d is not.
-        assert_eq!(units(|l| SMatrix::<f64, 1, 1>::new(d * l / (2.0 * r * l))), Units::Consistent);
-        assert_eq!(units(|l| SMatrix::<f64, 1, 1>::new(1.0 / (d * l))), Units::Inconsistent);
-    }
 }

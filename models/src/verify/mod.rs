@@ -39,8 +39,6 @@ pub mod numeric;
 pub mod planar;
 pub mod properties;
 pub mod report;
-#[cfg(test)]
-mod tests;
 
 pub use report::{
     chapter_json, counts, render_chapter, render_chapter_markdown, section, Counts, ModelVerdict,
@@ -86,14 +84,18 @@ pub struct Line {
 }
 
 /// A sample: parameters, configuration, velocities and accelerations.
-struct Sample {
-    p: FullWip,
-    q: Vector6<f64>,
+// pub (with the fields the tests read) for the tests in models/tests/suite/verify/planar.rs
+#[doc(hidden)]
+pub struct Sample {
+    pub p: FullWip,
+    pub q: Vector6<f64>,
     nu: Vector3<f64>,
-    nud: Vector3<f64>,
+    pub nud: Vector3<f64>,
 }
 
-fn samples(count: usize, seed: u64) -> Vec<Sample> {
+// pub for the tests in models/tests/suite/verify/planar.rs
+#[doc(hidden)]
+pub fn samples(count: usize, seed: u64) -> Vec<Sample> {
     let mut rng = numeric::Rng::new(seed);
     let mut next = move |lo: f64, hi: f64| rng.uniform(lo, hi);
     (0..count)
@@ -124,15 +126,19 @@ fn samples(count: usize, seed: u64) -> Vec<Sample> {
 
 /// One equation of the chapter in the reduced form's row layout: inertia row (coefficients of
 /// v̇, ω̇, α̈), velocity terms, gravity term, input row (τ_r, τ_l, d_r, d_l).
-struct Hand {
-    inertia: Vector3<f64>,
+// pub (with the field the tests read) for the tests in models/tests/suite/verify/planar.rs
+#[doc(hidden)]
+pub struct Hand {
+    pub inertia: Vector3<f64>,
     velocity: f64,
     gravity: f64,
     input: Vector4<f64>,
 }
 
 /// Eq. 3.78 (= 3.106): `(M + 2M_w + m + 2I_w/r²) v̇ + m l cos α α̈ − m l α̇² sin α = τ_l/r + τ_r/r + d_l + d_r`.
-fn eq_3_78(s: &Sample) -> Hand {
+// pub for the tests in models/tests/suite/verify/planar.rs
+#[doc(hidden)]
+pub fn eq_3_78(s: &Sample) -> Hand {
     let p = &s.p;
     let (sa, ca) = s.q[3].sin_cos();
     Hand {

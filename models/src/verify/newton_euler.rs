@@ -34,42 +34,44 @@ use crate::FullWip;
 const SECTION: &str = "3.4";
 
 /// One sample's quantities in the chapter's symbols (Table 3.1), SI units.
+// pub (with the fields the tests read) for the tests in models/tests/suite/verify/newton_euler.rs
+#[doc(hidden)]
 #[derive(Clone, Copy, Debug)]
-struct Q {
+pub struct Q {
     m_p: f64,
     m_w: f64,
-    i_w: f64,
-    r: f64,
+    pub i_w: f64,
+    pub r: f64,
     /// Full track.
-    d: f64,
-    m: f64,
-    l: f64,
+    pub d: f64,
+    pub m: f64,
+    pub l: f64,
     i_m: f64,
     g: f64,
     /// I_p = i_pz + 2 i_wd + i_zz.
-    i_p: f64,
+    pub i_p: f64,
     /// ΔI(α) and dΔI/dα (kg·m²).
-    di: f64,
-    di_slope: f64,
-    alpha: f64,
-    v: f64,
+    pub di: f64,
+    pub di_slope: f64,
+    pub alpha: f64,
+    pub v: f64,
     /// ω in Sect. 3.2's sign.
-    w: f64,
-    ad: f64,
-    vd: f64,
+    pub w: f64,
+    pub ad: f64,
+    pub vd: f64,
     wd: f64,
-    add: f64,
+    pub add: f64,
     th_r: f64,
-    th_l: f64,
-    tau_r: f64,
-    tau_l: f64,
+    pub th_l: f64,
+    pub tau_r: f64,
+    pub tau_l: f64,
     d_r: f64,
     d_l: f64,
-    h_r: f64,
-    h_l: f64,
-    f_r: f64,
-    f_l: f64,
-    f_p: f64,
+    pub h_r: f64,
+    pub h_l: f64,
+    pub f_r: f64,
+    pub f_l: f64,
+    pub f_p: f64,
 }
 
 impl Q {
@@ -109,10 +111,10 @@ impl Q {
         self.vd - self.d / 2.0 * self.wd
     }
     /// θ̈ in the chapter's Sect. 3.4 sign (clockwise), θ̇ likewise.
-    fn thdd(&self) -> f64 {
+    pub fn thdd(&self) -> f64 {
         -self.wd
     }
-    fn thd(&self) -> f64 {
+    pub fn thd(&self) -> f64 {
         -self.w
     }
     fn k(&self) -> f64 {
@@ -120,7 +122,9 @@ impl Q {
     }
 }
 
-fn quantities(count: usize) -> Vec<Q> {
+// pub for the tests in models/tests/suite/verify/newton_euler.rs
+#[doc(hidden)]
+pub fn quantities(count: usize) -> Vec<Q> {
     let mut rng = Rng::new(0x5eed_0034);
     samples(count, 0x5eed_0340)
         .into_iter()
@@ -211,10 +215,14 @@ pub fn constraint_force_work(count: usize) -> f64 {
 }
 
 /// An equation as terms summing to zero.
-type Terms = fn(&Q) -> Vec<f64>;
+// pub for the tests in models/tests/suite/verify/newton_euler.rs
+#[doc(hidden)]
+pub type Terms = fn(&Q) -> Vec<f64>;
 
 /// Largest |Σ terms| / max|term| over the samples.
-fn imbalance(qs: &[Q], terms: Terms) -> f64 {
+// pub for the tests in models/tests/suite/verify/newton_euler.rs
+#[doc(hidden)]
+pub fn imbalance(qs: &[Q], terms: Terms) -> f64 {
     qs.iter()
         .map(|q| {
             let t = terms(q);
@@ -225,7 +233,9 @@ fn imbalance(qs: &[Q], terms: Terms) -> f64 {
 }
 
 /// Dimensional homogeneity: every non-zero term must scale by the same power of the length unit.
-fn homogeneity(q: &Q, terms: Terms) -> Units {
+// pub for the tests in models/tests/suite/verify/newton_euler.rs
+#[doc(hidden)]
+pub fn homogeneity(q: &Q, terms: Terms) -> Units {
     let a = terms(q);
     let b = terms(&q.scaled(1000.0));
     let ratios: Vec<f64> =
@@ -659,55 +669,5 @@ fn equation_key(item: &str) -> (u32, u32) {
     match (parts.next().and_then(|a| a.parse().ok()), parts.next().and_then(|b| b.parse().ok())) {
         (Some(a), Some(b)) if b > 4 => (a, b),
         _ => (u32::MAX, 0),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn eq_3_89s_moment_arm_is_half_the_track() {
-        // Solve the true yaw balance for the arm a in a (F_l − F_r): the generated forces say d/2.
-        for q in quantities(8) {
-            let lhs = (q.i_p + q.di) * q.thdd()
-                + q.di_slope * q.ad * q.thd()
-                + q.m * q.l * q.alpha.sin() * q.v * q.thd();
-            let arm = lhs / (q.f_l - q.f_r);
-            assert!((arm / q.d - 0.5).abs() < 1e-9, "arm / d = {}", arm / q.d);
-        }
-    }
-
-    #[test]
-    fn eq_3_85_misses_exactly_the_centripetal_term() {
-        let chain = |q: &Q| -> f64 {
-            -q.m * q.l * q.alpha.cos() * q.add + q.m * q.l * q.ad * q.ad * q.alpha.sin()
-                - q.m * q.vd
-                - q.f_p
-        };
-        for q in quantities(8) {
-            let missing = q.m * q.l * q.alpha.sin() * q.w * q.w;
-            assert!(
-                (chain(&q) + missing).abs() < 1e-9 * missing.abs().max(1.0),
-                "{} vs {}",
-                chain(&q),
-                -missing
-            );
-        }
-    }
-
-    #[test]
-    fn a_wrong_hand_equation_and_a_wrong_unit_are_flagged() {
-        let qs = quantities(6);
-        // Eq. 3.102 with I_w / r for 2 I_w / r.
-        let wrong: Terms =
-            |q| vec![q.i_w / q.r * q.vd, -(q.tau_l + q.tau_r), (q.h_l + q.h_r) * q.r];
-        assert!(imbalance(&qs, wrong) > 1e-3);
-        let right: Terms =
-            |q| vec![2.0 * q.i_w / q.r * q.vd, -(q.tau_l + q.tau_r), (q.h_l + q.h_r) * q.r];
-        assert!(imbalance(&qs, right) < EXACT);
-        // A force added to a torque is inconsistent; a torque is not.
-        assert_eq!(homogeneity(&qs[0], |q| vec![q.i_w * q.th_l, -q.f_l]), Units::Inconsistent);
-        assert_eq!(homogeneity(&qs[0], |q| vec![q.i_w * q.th_l, -q.tau_l]), Units::Consistent);
     }
 }

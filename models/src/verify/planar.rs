@@ -23,7 +23,9 @@ const SECTION: &str = "3.3.6";
 const VEL_STEP: f64 = 0.5;
 
 /// The chapter's I_p: yaw inertia of chassis, wheels about a diameter and pendulum at α = 0.
-fn i_p(p: &FullWip) -> f64 {
+// pub for the tests in models/tests/suite/verify/planar.rs
+#[doc(hidden)]
+pub fn i_p(p: &FullWip) -> f64 {
     p.i_pz + 2.0 * p.i_wd + p.i_zz
 }
 
@@ -34,7 +36,9 @@ fn wheel(p: &FullWip) -> f64 {
 
 /// Eq. 3.63: `K = ½Mv² + M_w v² + ½m(v + l cos α α̇)² + ½m(−l sin α α̇)² + I_w (v/r)² + ½I_M α̇²
 /// + ½I_p ω² + 2(M_w + I_w/r²) d² ω²`, x = (α, v, ω, α̇), the chapter's d read as `d_ch`.
-fn k_3_63(p: &FullWip, d_ch: f64, x: &Vector4<f64>) -> f64 {
+// pub for the tests in models/tests/suite/verify/planar.rs
+#[doc(hidden)]
+pub fn k_3_63(p: &FullWip, d_ch: f64, x: &Vector4<f64>) -> f64 {
     let (a, v, w, ad) = (x[0], x[1], x[2], x[3]);
     let (s, c) = a.sin_cos();
     0.5 * p.m_p * v * v
@@ -55,17 +59,23 @@ fn k_3_68(p: &FullWip, d_ch: f64, x: &Vector4<f64>) -> f64 {
 }
 
 /// Eq. 3.64: `U = m g l (1 − cos α)`.
-fn u_3_64(p: &FullWip, alpha: f64) -> f64 {
+// pub for the tests in models/tests/suite/verify/planar.rs
+#[doc(hidden)]
+pub fn u_3_64(p: &FullWip, alpha: f64) -> f64 {
     p.m * p.g * p.l * (1.0 - alpha.cos())
 }
 
 /// Eq. 3.68: `L = K − U`.
-fn l_3_68(p: &FullWip, d_ch: f64, x: &Vector4<f64>) -> f64 {
+// pub for the tests in models/tests/suite/verify/planar.rs
+#[doc(hidden)]
+pub fn l_3_68(p: &FullWip, d_ch: f64, x: &Vector4<f64>) -> f64 {
     k_3_68(p, d_ch, x) - u_3_64(p, x[0])
 }
 
 /// Eq. 3.69: `∂L/∂v = Mv + 2M_w v + m(v + l α̇ cos α) + 2 I_w/r² v`.
-fn eq_3_69(p: &FullWip, x: &Vector4<f64>) -> f64 {
+// pub for the tests in models/tests/suite/verify/planar.rs
+#[doc(hidden)]
+pub fn eq_3_69(p: &FullWip, x: &Vector4<f64>) -> f64 {
     let (a, v, ad) = (x[0], x[1], x[3]);
     p.m_p * v + 2.0 * p.m_w * v + p.m * (v + p.l * ad * a.cos()) + 2.0 * p.i_w / (p.r * p.r) * v
 }
@@ -108,7 +118,9 @@ fn eq_3_77(p: &FullWip, x: &Vector4<f64>) -> f64 {
 }
 
 /// Eqs. 3.65–3.67: the generalized forces per unit input (τ_r, τ_l, d_r, d_l), rows x, θ, α.
-fn forces_3_65(p: &FullWip, d_ch: f64) -> [Vector4<f64>; 3] {
+// pub for the tests in models/tests/suite/verify/planar.rs
+#[doc(hidden)]
+pub fn forces_3_65(p: &FullWip, d_ch: f64) -> [Vector4<f64>; 3] {
     let r = p.r;
     [
         Vector4::new(1.0 / r, 1.0 / r, 1.0, 1.0),
@@ -124,22 +136,30 @@ fn with_alpha(q: &Vector6<f64>, alpha: f64) -> Vector6<f64> {
 }
 
 /// The generated kinetic energy `K(q, S(q) ν)` at the sample's q with α and ν from x.
-fn k_gen(s: &Sample, x: &Vector4<f64>) -> f64 {
+// pub for the tests in models/tests/suite/verify/planar.rs
+#[doc(hidden)]
+pub fn k_gen(s: &Sample, x: &Vector4<f64>) -> f64 {
     let q = with_alpha(&s.q, x[0]);
     let nu = Vector3::new(x[1], x[2], x[3]);
     s.p.kinetic_energy(&q, &(s.p.null_space_basis(&q) * nu))
 }
 
 /// The generated potential energy, relative to upright.
-fn p_gen(s: &Sample, alpha: f64) -> f64 {
+// pub for the tests in models/tests/suite/verify/planar.rs
+#[doc(hidden)]
+pub fn p_gen(s: &Sample, alpha: f64) -> f64 {
     s.p.potential_energy(&with_alpha(&s.q, alpha)) - s.p.potential_energy(&with_alpha(&s.q, 0.0))
 }
 
-fn l_gen(s: &Sample, x: &Vector4<f64>) -> f64 {
+// pub for the tests in models/tests/suite/verify/planar.rs
+#[doc(hidden)]
+pub fn l_gen(s: &Sample, x: &Vector4<f64>) -> f64 {
     k_gen(s, x) - p_gen(s, x[0])
 }
 
-fn state(s: &Sample) -> (Vector4<f64>, Vector4<f64>) {
+// pub for the tests in models/tests/suite/verify/planar.rs
+#[doc(hidden)]
+pub fn state(s: &Sample) -> (Vector4<f64>, Vector4<f64>) {
     (
         Vector4::new(s.q[3], s.nu[0], s.nu[1], s.nu[2]),
         Vector4::new(s.nu[2], s.nud[0], s.nud[1], s.nud[2]),
@@ -147,7 +167,9 @@ fn state(s: &Sample) -> (Vector4<f64>, Vector4<f64>) {
 }
 
 /// `∂f/∂x_k` (k ≥ 1 a velocity: exact step; k = 0 the tilt: central difference).
-fn d(f: &dyn Fn(&Vector4<f64>) -> f64, x: &Vector4<f64>, k: usize) -> f64 {
+// pub for the tests in models/tests/suite/verify/planar.rs
+#[doc(hidden)]
+pub fn d(f: &dyn Fn(&Vector4<f64>) -> f64, x: &Vector4<f64>, k: usize) -> f64 {
     if k == 0 {
         partial(f, x, 0)
     } else {
@@ -166,7 +188,9 @@ fn ddt_d(f: &dyn Fn(&Vector4<f64>) -> f64, x: &Vector4<f64>, xd: &Vector4<f64>, 
 }
 
 /// Largest relative difference of two scalars over the samples.
-fn max_rel(samples: &[Sample], f: impl Fn(&Sample) -> (f64, f64)) -> f64 {
+// pub for the tests in models/tests/suite/verify/planar.rs
+#[doc(hidden)]
+pub fn max_rel(samples: &[Sample], f: impl Fn(&Sample) -> (f64, f64)) -> f64 {
     samples
         .iter()
         .map(|s| {
@@ -651,72 +675,4 @@ pub fn rows(count: usize, lines: &[Line]) -> Vec<Row> {
         "",
     ));
     rows
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn eq_3_66_has_the_factor_minus_two_with_half_track_minus_four_with_full() {
-        for s in samples(6, 0x5eed_7001) {
-            let generated = s.p.reduced_input_matrix(&s.q).row(1).transpose();
-            for (d_ch, factor) in [(s.p.d / 2.0, -2.0), (s.p.d, -4.0)] {
-                let chapter = forces_3_65(&s.p, d_ch)[1];
-                for i in 0..4 {
-                    assert!(
-                        rel(chapter[i] / generated[i], factor) < 1e-12,
-                        "{i}: {} / {}",
-                        chapter[i],
-                        generated[i]
-                    );
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn eq_3_63s_wheel_yaw_term_is_twice_the_truth_with_half_track_eight_times_with_full() {
-        for s in samples(6, 0x5eed_7002) {
-            let p = &s.p;
-            // At α = 0 the pendulum adds nothing beyond I_p; v = α̇ = 0, ω = 1.
-            let x = Vector4::new(0.0, 0.0, 1.0, 0.0);
-            let generated_wheels = k_gen(&s, &x) - 0.5 * i_p(p);
-            for (d_ch, factor) in [(p.d / 2.0, 2.0), (p.d, 8.0)] {
-                let chapter_wheels = k_3_63(p, d_ch, &x) - 0.5 * i_p(p);
-                assert!(
-                    rel(chapter_wheels / generated_wheels, factor) < 1e-9,
-                    "{chapter_wheels} / {generated_wheels}"
-                );
-            }
-            // And eq. 3.64 is the generated potential with the opposite sign.
-            assert!(rel(u_3_64(p, s.q[3]) / p_gen(&s, s.q[3]), -1.0) < 1e-9);
-        }
-    }
-
-    #[test]
-    fn a_wrong_hand_equation_or_step_is_flagged() {
-        let samples = samples(6, 0x5eed_7003);
-        // Eq. 3.69 with sin α for cos α: against the generated L and against the chapter's L.
-        let wrong = |p: &FullWip, x: &Vector4<f64>| {
-            eq_3_69(p, x) - p.m * p.l * x[3] * x[0].cos() + p.m * p.l * x[3] * x[0].sin()
-        };
-        let vs_model = max_rel(&samples, |s| {
-            let (x, _) = state(s);
-            (d(&|y: &Vector4<f64>| l_gen(s, y), &x, 1), wrong(&s.p, &x))
-        });
-        let vs_step = max_rel(&samples, |s| {
-            let (x, _) = state(s);
-            (d(&|y: &Vector4<f64>| l_3_68(&s.p, s.p.d / 2.0, y), &x, 1), wrong(&s.p, &x))
-        });
-        assert!(vs_model > 1e-3 && vs_step > 1e-3, "{vs_model} {vs_step}");
-        // Eq. 3.78 without the 2 of 2 I_w/r² (one wheel's spin): the inertia row differs.
-        let off = max_rel(&samples, |s| {
-            let generated = s.p.reduced_mass_matrix(&s.q).row(0).transpose().dot(&s.nud);
-            let mut hand = super::super::eq_3_78(s).inertia;
-            hand[0] -= s.p.i_w / (s.p.r * s.p.r);
-            (generated, hand.dot(&s.nud))
-        });
-        assert!(off > 1e-4, "{off}");
-    }
 }

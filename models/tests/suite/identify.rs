@@ -1,13 +1,15 @@
 //! The identification experiment of `wip identify` (issue 7, part 3): the planar WIP balanced by
 //! LQR under a multisine torque, its base parameters estimated by least squares from noisy
-//! samples, checked against the model's own values.
+//! samples, checked against the model's own values; and the unit tests of the helpers of
+//! `wip_models::identify` (models/src/identify.rs): its input matrix, excitation, noise and units.
 
 use wip_models::identify::{
-    estimate, excitation, identify, Experiment, IdentifyError, Measurement, Noise, BASE_PARAMETERS,
-    MAX_SAMPLES, STANDARD_PARAMETERS,
+    estimate, excitation, identify, input_matrix, unit, Experiment, Gaussian, IdentifyError,
+    Measurement, Noise, BASE_PARAMETERS, MAX_SAMPLES, STANDARD_PARAMETERS,
 };
 use wip_models::PlanarWip;
 use wip_runtime::nalgebra::{SVector, Vector1, Vector2};
+use wip_runtime::simulate::InputMap;
 use wip_runtime::{Error, Model, Regressor};
 
 type Parameters = SVector<f64, BASE_PARAMETERS>;
@@ -200,4 +202,49 @@ fn excitation_is_a_bounded_zero_mean_multisine() {
     let peak = values.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     assert!(peak < 12f64.sqrt() && peak > 1.0, "peak {peak}");
     assert_eq!(excitation(0.0, 1.3), 0.0);
+}
+
+// The unit tests of `wip_models::identify`'s helpers (formerly in models/src/identify.rs).
+
+/// The experiment's B is the registry's, so `wip identify` drives the robot that
+/// `wip simulate -m planar-wip` does.
+#[test]
+fn input_matrix_is_the_registry_one() {
+    let model = PlanarWip { r: 0.1, ..PlanarWip::default() };
+    let scenario = wip_models::cli::registry::planar_wip(model.clone());
+    for q in [Vector2::zeros(), Vector2::new(0.7, -1.3), Vector2::new(-2.0, 2.9)] {
+        assert_eq!(input_matrix(&model), scenario.plant.input.input_matrix(&q));
+    }
+}
+
+/// The multisine's RMS over many periods of its slowest component is the one asked for.
+#[test]
+fn excitation_has_the_requested_rms() {
+    let (dt, n) = (1e-3, 400_000);
+    let mean_square =
+        (0..n).map(|i| excitation(0.5, i as f64 * dt).powi(2)).sum::<f64>() / n as f64;
+    assert!((mean_square.sqrt() - 0.5).abs() < 5e-3, "RMS {}", mean_square.sqrt());
+}
+
+/// Box–Muller over SplitMix64: mean 0 and variance 1 to within 4 standard errors of each
+/// over 10⁵ draws, and the same seed gives the same draws.
+#[test]
+fn gaussian_is_standard_normal_and_seeded() {
+    let n = 100_000;
+    let mut g = Gaussian::new(7);
+    let draws: Vec<f64> = (0..n).map(|_| g.sample()).collect();
+    let mean = draws.iter().sum::<f64>() / n as f64;
+    let variance = draws.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+    assert!(mean.abs() < 4.0 / (n as f64).sqrt(), "mean {mean}");
+    assert!((variance - 1.0).abs() < 4.0 * (2.0 / n as f64).sqrt(), "variance {variance}");
+    let mut again = Gaussian::new(7);
+    assert!(draws[..10].iter().all(|&x| x == again.sample()));
+}
+
+#[test]
+fn units_follow_the_leading_standard_parameter() {
+    assert_eq!(unit("platform.m + wheels.m + (1/r^2)*wheels.I_yy + pendulum.m"), "kg");
+    assert_eq!(unit("wheels.mc_x"), "kg·m");
+    assert_eq!(unit("pendulum.I_yy"), "kg·m²");
+    assert_eq!(unit("upper.mc_x + (l1)*fore.m"), "kg·m");
 }

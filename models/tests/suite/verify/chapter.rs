@@ -1,9 +1,13 @@
-//! The whole-chapter report's conclusions, asserted: coverage of every numbered equation, each
-//! known chapter error found with its factor or terms and located where it enters, and the checks
-//! themselves able to fail (a wrong hand equation, a wrong correction, an inconsistent unit).
+//! The unit tests of `wip_models::verify` (models/src/verify/mod.rs, formerly its `tests`
+//! module): the whole-chapter report's conclusions, asserted: coverage of every numbered
+//! equation, each known chapter error found with its factor or terms and located where it enters,
+//! and the checks themselves able to fail (a wrong hand equation, a wrong correction, an
+//! inconsistent unit).
 
-use super::report::{Row, Status, Units, Verdict};
-use super::{chapter, chapter_json, counts, render_chapter, render_chapter_markdown, section};
+use wip_models::verify::report::{Row, Status, Units, Verdict, SECTIONS};
+use wip_models::verify::{
+    chapter, chapter_json, counts, render_chapter, render_chapter_markdown, section,
+};
 
 /// The report on 8 samples, built once for all the tests of this file.
 fn report() -> &'static [Row] {
@@ -226,7 +230,7 @@ fn markdown_and_json_carry_every_row_and_a_section_can_be_selected() {
     let md = render_chapter_markdown(rows);
     // One table line per row, plus the two header lines per section.
     let table_lines = md.lines().filter(|l| l.starts_with("| ")).count();
-    assert_eq!(table_lines, rows.len() + super::report::SECTIONS.len(), "{md}");
+    assert_eq!(table_lines, rows.len() + SECTIONS.len(), "{md}");
     assert!(md.contains("| 3.20 | DIFFERS |"), "{md}");
     let json = chapter_json(rows);
     assert_eq!(json["rows"].as_array().map(Vec::len), Some(rows.len()));
