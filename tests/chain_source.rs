@@ -4,8 +4,9 @@
 // [0, 0, −g]. Every number is a struct field (12 per link, and g), set in `Default` to physical
 // values that depend on the link's index only, so the same n always gives the same model.
 //
-// Included by `tests/build.rs` (the chains the test suite checks) and by
-// `tests/examples/chain_source.rs` (the budgets script's crates), so both declare the same model.
+// Included by `tests/build.rs` (the examples' chains), `tests/derived/build.rs` (the chain the
+// test suite checks) and `tests/examples/chain_source.rs` (the budgets script's crates), so all
+// declare the same model.
 
 /// `#[derive(wip_runtime::Model)] pub struct <name> { … }` and its `Default`, for `n` links.
 pub fn chain_source(name: &str, n: usize) -> String {

@@ -8,7 +8,7 @@
 //!   C q̇ + G that is `nonlinear_effects`, whose code the macro takes from the Christoffel form or
 //!   from its symbolic Newton–Euler recursion, whichever is cheaper (see `EQUATIONS_TEXT`);
 //! - `generated_direct`: the trait's direct methods, which recompute the constants every call;
-//! - `hand`: the hand-written closed forms of [`wip_tests::hand`] (WIP and arm only), with C q̇ + G
+//! - `hand`: the hand-written closed forms of [`hand`] (`tests/hand.rs`) (WIP and arm only), with C q̇ + G
 //!   as one function, and `hand_separate` as the two calls the generated code makes;
 //! - `crba` / `rnea`: the numerical reference algorithms of [`wip_runtime::reference`];
 //!
@@ -20,12 +20,15 @@
 //! prepared constants and the workspace, so nothing is hoisted out of the timing loop.
 //!
 //! For the full WIP, the reduced M̄ and C̄ν + Ḡ against the hand-written
-//! [`wip_tests::hand::HandFullWip`], and the simulator: a 1 s Dopri5 run and 10 s of RK4 at
+//! [`hand::HandFullWip`], and the simulator: a 1 s Dopri5 run and 10 s of RK4 at
 //! 1 kHz (steps per second).
 //!
 //! Times depend on the machine; the table printed at the end gives the medians (ns per call) and,
 //! as the machine-independent quantity, their ratios, all from this run's criterion estimates
 //! (`<criterion dir>/<group>/<function>/new/estimates.json`). Benchmarks a filter skipped show `-`.
+
+#[path = "../hand.rs"]
+mod hand;
 
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
@@ -37,7 +40,8 @@ use wip_models::{PlanarWip, SpatialChain6, TwoLinkArm};
 use wip_runtime::nalgebra::SVector;
 use wip_runtime::reference::{self, ReferenceWorkspace};
 use wip_runtime::Model;
-use wip_tests::hand::{HandPlanarWip, HandTwoLinkArm};
+
+use hand::{HandPlanarWip, HandTwoLinkArm};
 use wip_tests::{Rng, SampleVector};
 
 /// Number of pre-drawn states; a power of two so the next index is a mask, not a division.
@@ -206,7 +210,7 @@ fn bench_reduced(c: &mut Criterion, full: &wip_models::FullWip) {
             &nu,
         )
     });
-    let hand = wip_tests::hand::HandFullWip::new(full);
+    let hand = hand::HandFullWip::new(full);
     per_call(&mut g, HAND_REDUCED_MASS, &states, |(q, _)| black_box(&hand).reduced_mass_matrix(q));
     per_call(&mut g, HAND_REDUCED_NONLINEAR, &states, |(q, qd)| {
         let nu = qd.fixed_rows::<3>(0).into_owned();

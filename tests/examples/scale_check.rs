@@ -1,4 +1,4 @@
-//! The checks of `tests/tests/suite/scale.rs` on the 20- and 30-link spatial chains (every parameter a
+//! The checks of `tests/derived/suite/chain.rs` on the 20- and 30-link spatial chains (every parameter a
 //! field, `tests/chain_source.rs`), whose generated code takes minutes to compile at the test
 //! profile's opt-level and so stays out of `cargo test`:
 //!

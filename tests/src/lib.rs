@@ -3,8 +3,6 @@
 //! the generated M and P, or the closed-form identities of the chapter's Sect. 3.3.5).
 #![warn(missing_docs)]
 
-pub mod hand;
-
 use wip_runtime::nalgebra::{DMatrix, SMatrix, SVector};
 use wip_runtime::reference::{self, ReferenceWorkspace};
 use wip_runtime::{Constrained, Model};

@@ -1,5 +1,5 @@
 //! The workspace's one seeded random generator, for test samples, the random models of
-//! `tests/build.rs`, the `wip verify` reports and the engine's numerical rank checks: the same
+//! `tests/derived/build.rs`, the `wip verify` reports and the engine's numerical rank checks: the same
 //! seed gives the same numbers on every machine and every build, with no `rand` dependency.
 //!
 //! The generator is SplitMix64 (Steele, Lea & Flood, "Fast splittable pseudorandom number

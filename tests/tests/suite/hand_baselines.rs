@@ -1,11 +1,11 @@
-//! The hand-written baselines of the benchmarks (`wip_tests::hand`) against the generated code, on
+//! The hand-written baselines of the benchmarks (`crate::hand`) against the generated code, on
 //! seeded random parameters and states: a benchmark ratio only means something if both sides
 //! compute the same thing. Tolerance 1e-12, relative where values exceed 1, absolute below.
 
+use crate::hand::{HandPlanarWip, HandTwoLinkArm};
 use wip_models::{PlanarWip, TwoLinkArm};
 use wip_runtime::nalgebra::Vector2;
 use wip_runtime::Model;
-use wip_tests::hand::{HandPlanarWip, HandTwoLinkArm};
 use wip_tests::{rel_err, Rng, SampleVector};
 
 const TOL: f64 = 1e-12;
@@ -132,10 +132,10 @@ fn hand_baselines_match_the_default_models() {
 
 #[test]
 fn hand_full_wip_equals_generated_reduced_dynamics() {
+    use crate::hand::HandFullWip;
     use wip_models::FullWip;
     use wip_runtime::nalgebra::{SVector, Vector3};
     use wip_runtime::Constrained;
-    use wip_tests::hand::HandFullWip;
     let mut rng = Rng::new(67);
     for _ in 0..20 {
         let d = FullWip::default();

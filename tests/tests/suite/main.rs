@@ -2,18 +2,18 @@
 //! binary: every module links the same `wip-models` and instantiates the same generic runtime
 //! code, so one binary compiles and links that once instead of sixteen times. The snapshot
 //! (`snapshots.rs`) suite stays a binary of its own (insta names snapshot files by module path), and
-//! the compile-fail cases are the package `tests/ui` (trybuild builds its own crate).
+//! the compile-fail cases are the package `tests/ui` (trybuild builds its own crate). The models
+//! derived in the tests themselves, which need nothing from `wip-models`, are the package
+//! `tests/derived`, whose binary compiles while `wip-models` does.
 
 mod ascento;
 mod closed_forms;
 mod constraints;
-mod four_bar;
+#[path = "../../hand.rs"]
+mod hand;
 mod hand_baselines;
-mod hygiene;
 mod inputs;
-mod legged_wheel;
 mod puma560;
-mod random_trees;
 mod reference;
 mod regressor;
 mod scale;

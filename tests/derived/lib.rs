@@ -1,0 +1,1 @@
+//! Nothing: the package is its test suite (`suite/`), see `Cargo.toml`.
