@@ -3,9 +3,10 @@
 //! the generated M and P, or the closed-form identities of the chapter's Sect. 3.3.5).
 #![warn(missing_docs)]
 
-use wip_runtime::nalgebra::{DMatrix, SMatrix, SVector};
+use wip_runtime::nalgebra::{DMatrix, DVector, SMatrix, SVector};
 use wip_runtime::reference::{self, ReferenceWorkspace};
-use wip_runtime::{Constrained, Model};
+use wip_runtime::urdf::UrdfRobot;
+use wip_runtime::{Constrained, ElementaryKind, Model};
 
 /// The workspace's seeded random generator (SplitMix64, `wip-rng`), so every test sees the same
 /// samples.
@@ -414,4 +415,61 @@ where
     }
     assert_eq!(accepted, 20, "{}: too few poses away from S(q)'s singular set", M::NAME);
     largest_force
+}
+
+/// The runtime's URDF loader on `path` (general rotation matrices and axes, no elementary
+/// decomposition), with `base` elementary joints in front: the description a URDF model's
+/// generated code is compared with in [`agrees_with_loader`].
+///
+/// # Panics
+/// If the file does not load, or the base does not apply (a test's mistake).
+pub fn loader(path: &str, base: &[(ElementaryKind, usize, &str)]) -> UrdfRobot {
+    let robot = UrdfRobot::from_file(path).unwrap_or_else(|e| panic!("{e}"));
+    if base.is_empty() {
+        robot
+    } else {
+        robot.with_base(base).unwrap_or_else(|e| panic!("{e}"))
+    }
+}
+
+/// `‖a − b‖_max / ‖b‖_max`.
+fn relative(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
+    (a - b).amax() / b.amax().max(f64::MIN_POSITIVE)
+}
+
+/// The generated M, C q̇ + G, G and C q̇ against the loader's CRBA/RNEA at seeded states, to
+/// 1e-12 relative; the coordinates must be the loader's, in its order.
+///
+/// # Panics
+/// Where they differ (the test's failure).
+pub fn agrees_with_loader<M: Model<N>, const N: usize>(model: &M, robot: &UrdfRobot, seed: u64) {
+    assert_eq!(M::COORDINATES.as_slice(), robot.coordinates(), "{}: coordinates", M::NAME);
+    let mut rng = Rng::new(seed);
+    let col = |v: SVector<f64, N>| DMatrix::from_column_slice(N, 1, v.as_slice());
+    let dcol = |v: DVector<f64>| DMatrix::from_column_slice(N, 1, v.as_slice());
+    for _ in 0..10 {
+        let (q, qd): (SVector<f64, N>, SVector<f64, N>) = (rng.vector(2.0), rng.vector(2.0));
+        let (dq, dqd) =
+            (DVector::from_column_slice(q.as_slice()), DVector::from_column_slice(qd.as_slice()));
+        let m = model.mass_matrix(&q);
+        let m = DMatrix::from_column_slice(N, N, m.as_slice());
+        let pairs = [
+            ("M", m, robot.mass_matrix(&dq).unwrap()),
+            (
+                "C q̇ + G",
+                col(model.nonlinear_effects(&q, &qd)),
+                dcol(robot.nonlinear_effects(&dq, &dqd).unwrap()),
+            ),
+            ("G", col(model.gravity(&q)), dcol(robot.gravity(&dq).unwrap())),
+            (
+                "C q̇",
+                col(model.coriolis_vector(&q, &qd)),
+                dcol(robot.coriolis_vector(&dq, &dqd).unwrap()),
+            ),
+        ];
+        for (what, generated, reference) in pairs {
+            let e = relative(&generated, &reference);
+            assert!(e < 1e-12, "{}: {what} differs from the loader's by {e:e}", M::NAME);
+        }
+    }
 }

@@ -1272,7 +1272,9 @@ fn equations_of_a_urdf_are_derived_at_run_time() {
 
 #[test]
 fn check_reports_the_forms_and_costs_of_a_urdf() {
-    let file = in_workspace("tests/data/urdf_own/offaxis.urdf");
+    // The pendulum: the report's shape is what is checked (the off-axis arm, which the suite
+    // derives, takes 9 s to expand in the unoptimized engine of a test build).
+    let file = in_workspace("tests/data/urdf_own/pendulum.urdf");
     let o = wip(&["check", &file]);
     let out = stdout(&o);
     assert!(o.status.success(), "{out}\n{}", stderr(&o));
