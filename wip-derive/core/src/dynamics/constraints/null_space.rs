@@ -19,7 +19,7 @@ pub(super) struct NullSpace {
     pub basis: Vec<Vec<Poly>>,
     pub velocity_map: Option<Vec<Vec<Poly>>>,
     pub singular_where: Option<Poly>,
-    /// The blocks S was solved by, when it was ([`solve_by_blocks`]): Ṡ is solved by them too.
+    /// The blocks S was solved by, when it was ([`Blocks`]): Ṡ is solved by them too.
     pub blocks: Option<Blocks>,
 }
 
@@ -160,11 +160,16 @@ pub(super) fn solve(
             // `NULL_SPACE_SINGULAR` and by the runtime's checked calls). When ν selects
             // coordinates the blocks give det [A; H] = ± Π det_b without expanding the whole
             // determinant, and S (and Ṡ) block by block.
-            if let Some(blocks) = Blocks::of(sym, rows, &h) {
-                if blocks.blocks.iter().any(|b| b.det.is_zero()) {
+            if let Some(layout) = Layout::of(sym, rows, &h) {
+                if layout.blocks.iter().any(|b| b.det.is_zero()) {
                     return Err(undetermined());
                 }
-                if blocks.blocks.iter().any(|b| !is_parameter_monomial(sym, &b.det)) {
+                let configuration_dependent =
+                    layout.blocks.iter().any(|b| !is_parameter_monomial(sym, &b.det));
+                // (A determinant without a reciprocal leaves it to the whole adjugate.)
+                if let Some(blocks) =
+                    configuration_dependent.then(|| layout.share(sym, rows)).flatten()
+                {
                     let basis = blocks.solve(
                         sym,
                         rows,
@@ -212,41 +217,31 @@ pub(super) fn solve(
     Ok(NullSpace { basis, velocity_map, singular_where, blocks: None })
 }
 
-/// One diagonal block of [A; H] after pairing: the rows it solves for the rates of `cols`.
-pub(super) struct Block {
+/// One diagonal block of [A; H] after pairing: the rows it solves for the rates of `cols`, and
+/// its determinant expanded, for the tests of zero and of a parameter monomial.
+struct BlockLayout {
     rows: Vec<usize>,
     cols: Vec<usize>,
-    /// `adjugate[i][r] = (−1)^{i+r} det(A_bb without row r, column i)`.
-    adjugate: Vec<Vec<Poly>>,
-    /// det A_bb expanded, for the tests of zero and of a parameter monomial.
     det: Poly,
-    /// det A_bb over the shared entries: the same value, as the code computes it.
-    product: Poly,
-    inv_det: Poly,
 }
 
 /// [A; H] as blocks, when ν selects coordinates (each row of H a single 1) and the dependent
-/// columns of A(q) can be ordered into blocks, each solved from the blocks before it.
-///
-/// The adjugate of the whole [A; H] divides every entry by the full determinant and multiplies
-/// it by a cofactor that carries every other block's determinant as a factor, which the
-/// polynomial arithmetic cannot cancel: for a robot with a loop per leg (four-bar legs, eight
-/// dependent rates) the cofactors, and Ṡ, their derivatives, grow past what expands in minutes.
-/// Solving each block (a loop, a wheel's contact, a rolling row) with its own small adjugate
-/// and 1/det_b keeps each entry the size of its own block's solution.
-pub(super) struct Blocks {
+/// columns of A(q) can be ordered into blocks, each solved from the blocks before it: the
+/// structure and each block's determinant, before anything is shared (the caller may find every
+/// det_b a parameter monomial and take the adjugate instead).
+struct Layout {
     /// `(j, κ)`: ν_κ is q̇_j.
     selected: Vec<(usize, usize)>,
     /// In dependency order: each block needs only the rates of the blocks before it.
-    blocks: Vec<Block>,
+    blocks: Vec<BlockLayout>,
     /// The sign of the row and column permutations that make [A; H] block-triangular.
     negative: bool,
 }
 
-impl Blocks {
+impl Layout {
     /// `None` when ν is not a selection or the dependent columns have no structurally
     /// non-singular pairing with the rows (the whole adjugate then decides).
-    fn of(sym: &mut Sym, rows: &[Vec<Poly>], h: &[Vec<Poly>]) -> Option<Blocks> {
+    fn of(sym: &mut Sym, rows: &[Vec<Poly>], h: &[Vec<Poly>]) -> Option<Layout> {
         let n = rows.first().map_or(0, Vec::len);
         let mut known = vec![false; n];
         let mut selected = Vec::with_capacity(h.len());
@@ -271,15 +266,28 @@ impl Blocks {
         let mut col_order: Vec<usize> = selected.iter().map(|&(j, _)| j).collect();
         for block in blocks_in_dependency_order(rows, &dependent, &pairing) {
             let cols: Vec<usize> = block.iter().map(|&r| dependent[pairing[r]]).collect();
-            let square: Vec<Vec<Poly>> =
-                block.iter().map(|&r| cols.iter().map(|&c| rows[r][c].clone()).collect()).collect();
+            let square = square(rows, &block, &cols);
             let all = (1u64 << block.len()) - 1;
             // Expanded, so that a determinant zero only by a trigonometric identity shows.
             let det = Minors { k: &square, memo: HashMap::new() }.det(sym, all, all);
+            row_order.extend(&block);
+            col_order.extend(&cols);
+            blocks.push(BlockLayout { rows: block, cols, det });
+        }
+        let negative = odd_permutation(&row_order) != odd_permutation(&col_order);
+        Some(Layout { selected, blocks, negative })
+    }
+
+    /// Each block's entries, cofactors and 1/det_b as shared intermediates; `None` if a
+    /// determinant has no reciprocal (the caller has ruled out zero).
+    fn share(self, sym: &mut Sym, rows: &[Vec<Poly>]) -> Option<Blocks> {
+        let mut blocks = Vec::with_capacity(self.blocks.len());
+        for BlockLayout { rows: block, cols, .. } in self.blocks {
+            let all = (1u64 << block.len()) - 1;
             // The solve multiplies entries, not their expansions: each entry of more than one
             // term an intermediate, so a cofactor of a 4 × 4 block is a handful of products
             // instead of the expansion of products of sums.
-            let entries: Vec<Vec<Poly>> = square
+            let entries: Vec<Vec<Poly>> = square(rows, &block, &cols)
                 .into_iter()
                 .map(|row| {
                     row.into_iter().map(|e| if e.len() > 1 { sym.make_var(e) } else { e }).collect()
@@ -287,7 +295,7 @@ impl Blocks {
                 .collect();
             let mut minors = Minors { k: &entries, memo: HashMap::new() };
             let product = minors.det(sym, all, all);
-            let inv_det = if det.is_zero() { Poly::zero() } else { sym.reciprocal(&product)? };
+            let inv_det = sym.reciprocal(&product)?;
             let adjugate = (0..block.len())
                 .map(|i| {
                     (0..block.len())
@@ -303,14 +311,46 @@ impl Blocks {
                         .collect()
                 })
                 .collect();
-            row_order.extend(&block);
-            col_order.extend(&cols);
-            blocks.push(Block { rows: block, cols, adjugate, det, product, inv_det });
+            blocks.push(Block { rows: block, cols, adjugate, product, inv_det });
         }
-        let negative = odd_permutation(&row_order) != odd_permutation(&col_order);
-        Some(Blocks { selected, blocks, negative })
+        Some(Blocks { selected: self.selected, blocks, negative: self.negative })
     }
+}
 
+/// The square block of `rows` at `block` × `cols`.
+fn square(rows: &[Vec<Poly>], block: &[usize], cols: &[usize]) -> Vec<Vec<Poly>> {
+    block.iter().map(|&r| cols.iter().map(|&c| rows[r][c].clone()).collect()).collect()
+}
+
+/// One diagonal block of [A; H], ready to solve with.
+pub(super) struct Block {
+    rows: Vec<usize>,
+    cols: Vec<usize>,
+    /// `adjugate[i][r] = (−1)^{i+r} det(A_bb without row r, column i)`.
+    adjugate: Vec<Vec<Poly>>,
+    /// det A_bb over the shared entries, as the code computes it.
+    product: Poly,
+    inv_det: Poly,
+}
+
+/// [A; H] solved block by block ([`Layout`], its pieces shared).
+///
+/// The adjugate of the whole [A; H] divides every entry by the full determinant and multiplies
+/// it by a cofactor that carries every other block's determinant as a factor, which the
+/// polynomial arithmetic cannot cancel: for a robot with a loop per leg (four-bar legs, eight
+/// dependent rates) the cofactors, and Ṡ, their derivatives, grow past what expands in minutes.
+/// Solving each block (a loop, a wheel's contact, a rolling row) with its own small adjugate
+/// and 1/det_b keeps each entry the size of its own block's solution.
+pub(super) struct Blocks {
+    /// `(j, κ)`: ν_κ is q̇_j.
+    selected: Vec<(usize, usize)>,
+    /// In dependency order: each block needs only the rates of the blocks before it.
+    blocks: Vec<Block>,
+    /// The sign of the row and column permutations that make [A; H] block-triangular.
+    negative: bool,
+}
+
+impl Blocks {
     /// The n × k matrix that is 1 where ν_κ is q̇_j and 0 elsewhere.
     fn selection(&self, n: usize) -> Vec<Vec<Poly>> {
         let mut s = vec![vec![Poly::zero(); self.selected.len()]; n];
