@@ -1,19 +1,22 @@
 //! Linearization, Riccati and LQR design, and closed-loop behaviour, each against something
 //! independent: hand-derived linearizations, central differences, closed-form Riccati solutions,
 //! the Riccati residual, and simulations of the nonlinear plant.
+//!
+//! A test of the runtime that lives in `wip-tests` because it drives the shipped models: as a
+//! dev-dependency of `wip-runtime`, `wip-models` made every runtime test wait for it.
 
 use std::f64::consts::FRAC_PI_2;
 
-use nalgebra::{
-    Matrix1, Matrix1x2, Matrix2, Matrix2x1, Matrix4, Matrix4x1, SMatrix, SVector, Vector1, Vector2,
-    Vector4,
-};
 use wip_models::{CartPole, PlanarWip};
 use wip_rng::Rng;
 use wip_runtime::control::{
     care_residual, lqr, lqr_subset, solve_care, Controller, Lqr, Pd, Saturated, Setpoint,
 };
 use wip_runtime::linearize::{linearize, Linearization};
+use wip_runtime::nalgebra::{
+    Matrix1, Matrix1x2, Matrix2, Matrix2x1, Matrix4, Matrix4x1, SMatrix, SVector, Vector1, Vector2,
+    Vector4,
+};
 use wip_runtime::simulate::{Dopri5, InputFn, Plant, Simulation, Termination, UnconstrainedPlant};
 use wip_runtime::Error;
 
@@ -300,7 +303,9 @@ fn pd_balances_the_planar_wip() {
 fn lqr_tracks_a_forward_velocity_command() {
     let plant = planar_wip();
     let lin = linearize(&plant, &Vector2::zeros(), &Vector2::zeros(), &Vector1::zeros()).unwrap();
-    let q = nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(100.0, 10.0, 1.0));
+    let q = wip_runtime::nalgebra::Matrix3::from_diagonal(&wip_runtime::nalgebra::Vector3::new(
+        100.0, 10.0, 1.0,
+    ));
     let design = lqr_subset(&lin.a, &lin.b, [1, 2, 3], &q, &Matrix1::new(1.0)).unwrap();
     assert_eq!(design.gain[(0, 0)], 0.0, "no feedback on position");
     let speed = 0.5;

@@ -3,14 +3,17 @@
 //! exact impulses from scripted pulses, error reporting, allocation-free inner loops and
 //! deterministic batches.
 //!
+//! A test of the runtime that lives in `wip-tests` because it drives the shipped models: as a
+//! dev-dependency of `wip-runtime`, `wip-models` made every runtime test wait for it.
+//!
 //! Every tolerance is stated where it is checked, with the reason for its size.
 
 use std::cell::Cell;
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use nalgebra::{Matrix1, Matrix2x1, SVector, Vector1, Vector2};
 use wip_models::{Pendulum, PlanarWip, TwoLinkArm};
 use wip_runtime::control::{Pd, Saturated, ZeroInput};
+use wip_runtime::nalgebra::{Matrix1, Matrix2x1, SVector, Vector1, Vector2};
 use wip_runtime::simulate::{
     ClosedLoop, Dopri5, ImplicitMidpoint, Integrator, MappedPulse, OdeSystem, Plant, Pulse, Rk4,
     Run, Simulation, Termination, UnconstrainedPlant,
@@ -18,7 +21,7 @@ use wip_runtime::simulate::{
 use wip_runtime::{Error, Scalar};
 
 // ---------------------------------------------------------------------------------------------
-// Allocation counting (as in tests/reference.rs): the driver's inner loop must not allocate.
+// Allocation counting (as in `wip-runtime/tests/reference.rs`): the driver's inner loop must not allocate.
 
 struct CountingAllocator;
 
@@ -76,7 +79,7 @@ impl Plant<1, 1, 1> for Oscillator {
     type Cache<T: Scalar> = T;
 
     fn prepare<T: Scalar>(&self) -> T {
-        nalgebra::convert(self.omega * self.omega)
+        wip_runtime::nalgebra::convert(self.omega * self.omega)
     }
 
     fn kinematics<T: Scalar>(&self, _: &T, _q: &SVector<T, 1>, v: &SVector<T, 1>) -> SVector<T, 1> {
@@ -96,11 +99,11 @@ impl Plant<1, 1, 1> for Oscillator {
     }
 
     fn kinetic_energy<T: Scalar>(&self, _: &T, _q: &SVector<T, 1>, v: &SVector<T, 1>) -> T {
-        v[0] * v[0] * nalgebra::convert::<f64, T>(0.5)
+        v[0] * v[0] * wip_runtime::nalgebra::convert::<f64, T>(0.5)
     }
 
     fn potential_energy<T: Scalar>(&self, w2: &T, q: &SVector<T, 1>) -> T {
-        *w2 * q[0] * q[0] * nalgebra::convert::<f64, T>(0.5)
+        *w2 * q[0] * q[0] * wip_runtime::nalgebra::convert::<f64, T>(0.5)
     }
 }
 
@@ -208,7 +211,8 @@ fn dopri_standard_step_control_also_meets_tolerance() {
 /// error is also recorded as an extra channel, to exercise the residual hook.
 #[test]
 fn unforced_runs_conserve_energy() {
-    let arm = UnconstrainedPlant::new(TwoLinkArm::default(), nalgebra::Matrix2::identity());
+    let arm =
+        UnconstrainedPlant::new(TwoLinkArm::default(), wip_runtime::nalgebra::Matrix2::identity());
     let cache = arm.prepare::<f64>();
     let q0 = Vector2::new(0.3, 0.8);
     let e0 = arm.kinetic_energy(&cache, &q0, &Vector2::zeros()) + arm.potential_energy(&cache, &q0);
@@ -251,7 +255,8 @@ fn unforced_runs_conserve_energy() {
 /// ≈ 5–9×).
 #[test]
 fn implicit_midpoint_energy_error_stays_bounded() {
-    let arm = UnconstrainedPlant::new(TwoLinkArm::default(), nalgebra::Matrix2::identity());
+    let arm =
+        UnconstrainedPlant::new(TwoLinkArm::default(), wip_runtime::nalgebra::Matrix2::identity());
     let run_with = |h: f64| {
         let run = Simulation::new(&arm, Vector2::new(0.3, 0.8), Vector2::zeros())
             .until(200.0)
@@ -545,7 +550,10 @@ fn divergence_ends_the_run() {
 fn inner_loop_does_not_allocate() {
     let plant = planar_wip();
     let pd = Saturated::symmetric(
-        Pd::new(nalgebra::Matrix1x2::new(0.0, -12.0), nalgebra::Matrix1x2::new(0.0, -1.5)),
+        Pd::new(
+            wip_runtime::nalgebra::Matrix1x2::new(0.0, -12.0),
+            wip_runtime::nalgebra::Matrix1x2::new(0.0, -1.5),
+        ),
         Vector1::new(4.0),
     );
     let push = [Pulse::generalized(0.5, 0.1, Vector2::new(0.0, 1.0))];
@@ -592,7 +600,10 @@ fn inner_loop_does_not_allocate() {
 fn batch_equals_sequential_in_input_order() {
     let plant = planar_wip();
     let pd = Saturated::symmetric(
-        Pd::new(nalgebra::Matrix1x2::new(0.0, -12.0), nalgebra::Matrix1x2::new(0.0, -1.5)),
+        Pd::new(
+            wip_runtime::nalgebra::Matrix1x2::new(0.0, -12.0),
+            wip_runtime::nalgebra::Matrix1x2::new(0.0, -1.5),
+        ),
         Vector1::new(4.0),
     );
     let fallen = |_t: f64, q: &Vector2<f64>, _v: &Vector2<f64>| q[1].abs() > FRAC_PI_2;
