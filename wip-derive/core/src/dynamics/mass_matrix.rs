@@ -92,3 +92,65 @@ pub fn mass_matrix(
     }
     m
 }
+
+/// Link `i`'s contribution to M (upper triangle, `j ≤ k`) for each pseudo-inertia of `j_links`
+/// in turn: the regressor's energy model asks for ten unit inertias per link. M is linear in
+/// `J_i`, `trace(D_j J D_kᵀ) = Σ_cb J_cb G_jk[c][b]` with `G_jk[c][b] = Σ_a (D_j)_ac (D_k)_ab`,
+/// so the Gram entries over the twist matrices are formed once (only where some `J` has an
+/// entry) and each `J` costs one scaled sum per entry instead of products of the twists again.
+pub fn link_mass_matrices(
+    sym: &mut Sym,
+    kin: &Kinematics,
+    i: usize,
+    j_links: &[[[Poly; 4]; 4]],
+    n: usize,
+) -> Vec<Vec<Vec<Poly>>> {
+    let used: Vec<(usize, usize)> = (0..4)
+        .flat_map(|c| (0..4).map(move |b| (c, b)))
+        .filter(|&(c, b)| j_links.iter().any(|jl| !jl[c][b].is_zero()))
+        .collect();
+    let mut out = vec![vec![vec![Poly::zero(); n]; n]; j_links.len()];
+    if used.is_empty() {
+        return out;
+    }
+    let mut deps = 0u64;
+    for (e, _) in &kin.twists[i] {
+        deps |= sym.deps_of(&kin.elementaries[*e].argument).0;
+    }
+    let d_mats: Vec<Option<[[Poly; 4]; 4]>> = (0..n)
+        .map(|j| {
+            (deps & (1u64 << j) != 0).then(|| {
+                let col = kin.jacobian_column(sym, i, j);
+                twist_matrix(sym, &col)
+            })
+        })
+        .collect();
+    for j in 0..n {
+        let Some(dj) = &d_mats[j] else { continue };
+        for k in j..n {
+            let Some(dk) = &d_mats[k] else { continue };
+            for &(c, b) in &used {
+                // Rows 0..3 only: the twist matrices' last row is zero.
+                let mut g = Poly::zero();
+                for a in 0..3 {
+                    if dj[a][c].is_zero() || dk[a][b].is_zero() {
+                        continue;
+                    }
+                    let t = sym.mul(&dj[a][c], &dk[a][b]);
+                    g = sym.add(&g, &t);
+                }
+                if g.is_zero() {
+                    continue;
+                }
+                for (m, jl) in out.iter_mut().zip(j_links) {
+                    if jl[c][b].is_zero() {
+                        continue;
+                    }
+                    let t = sym.mul(&jl[c][b], &g);
+                    m[j][k] = sym.add(&m[j][k], &t);
+                }
+            }
+        }
+    }
+    out
+}

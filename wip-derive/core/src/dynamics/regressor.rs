@@ -320,10 +320,17 @@ fn energy_base(
     let half = Rational::new(1, 2)?;
     let mut energies = Vec::with_capacity(10 * nl);
     for l in 0..nl {
-        for i in 0..10 {
+        let units: Vec<PseudoInertia> = (0..10).map(|i| unit_pseudo_inertia(esym, i)).collect();
+        let mut link_m = mass_matrix::link_mass_matrices(esym, &ekin, l, &units, n).into_iter();
+        for unit in units {
+            let Some(mut m) = link_m.next() else { break };
+            for j in 0..n {
+                for k in 0..j {
+                    m[j][k] = m[k][j].clone();
+                }
+            }
             let mut js = zero.clone();
-            js[l] = unit_pseudo_inertia(esym, i);
-            let m = mass_matrix::mass_matrix(esym, &ekin, &js, n);
+            js[l] = unit;
             let mut h = gravity::potential_energy(esym, &ekin, &js, &eg);
             for (j, row) in m.iter().enumerate() {
                 for (k, e) in row.iter().enumerate() {
@@ -634,23 +641,42 @@ pub fn group(sym: &mut Sym, cols: &[Vec<Poly>]) -> (Vec<BaseParameter>, Vec<usiz
     // cap they are abandoned for the elimination without them.
     let (outer, exceeded) = (sym.limits(), sym.exceeded());
     let capped = Limits { term_cap: outer.term_cap.min(FRACTION_FREE_TERM_CAP), ..outer };
-    let found = sym.scoped(capped, |sym| group_with(sym, cols, true));
-    let grew = !exceeded && sym.exceeded();
-    if grew {
-        sym.clear_exceeded();
-        return group_with(sym, cols, false);
+    let steps = Steps::FractionFree { abandon_past_cap: !exceeded };
+    if let Some(found) = sym.scoped(capped, |sym| group_with(sym, cols, steps)) {
+        return found;
     }
-    found
+    sym.clear_exceeded();
+    // Without fraction-free steps the elimination is never abandoned; were it, every non-zero
+    // column its own base parameter is correct, if not minimal.
+    group_with(sym, cols, Steps::Plain).unwrap_or_else(|| {
+        let base = (0..cols.len()).map(|p| BaseParameter { columns: vec![(p, Poly::one())] });
+        (base.collect(), Vec::new())
+    })
+}
+
+/// How [`group_with`] treats a column whose reduced coordinates are all sums.
+#[derive(Clone, Copy)]
+enum Steps {
+    /// It becomes a fraction-free pivot; with `abandon_past_cap`, the elimination stops (returns
+    /// `None`) as soon as a step has grown past the term cap, since the caller then starts again
+    /// without them and finishing first would only waste the time (the off-axis URDF arm spent
+    /// 1.0 of its 2.3 s expansion there).
+    FractionFree { abandon_past_cap: bool },
+    /// It becomes a base parameter of its own.
+    Plain,
 }
 
 /// Largest polynomial a fraction-free elimination step may build.
 const FRACTION_FREE_TERM_CAP: usize = 4_000;
 
+/// See [`group`]; `None` when [`Steps::FractionFree`] abandons.
 fn group_with(
     sym: &mut Sym,
     cols: &[Vec<Poly>],
-    fraction_free: bool,
-) -> (Vec<BaseParameter>, Vec<usize>) {
+    steps: Steps,
+) -> Option<(Vec<BaseParameter>, Vec<usize>)> {
+    let fraction_free = matches!(steps, Steps::FractionFree { .. });
+    let abandon = matches!(steps, Steps::FractionFree { abandon_past_cap: true });
     let overflowed = sym.overflowed();
     let mut pivots: Vec<Pivot> = Vec::new();
     let mut base: Vec<BaseParameter> = Vec::new();
@@ -658,6 +684,9 @@ fn group_with(
     let mut queue: std::collections::VecDeque<(usize, bool)> =
         (0..cols.len()).map(|p| (p, false)).collect();
     while let Some((p, retried)) = queue.pop_front() {
+        if abandon && sym.exceeded() {
+            return None;
+        }
         let mut v = state_coordinates(sym, &cols[p]);
         if v.is_empty() {
             unidentifiable.push(p);
@@ -723,14 +752,14 @@ fn group_with(
             .filter(|p| !unidentifiable.contains(p))
             .map(|p| BaseParameter { columns: vec![(p, Poly::one())] })
             .collect();
-        return (base, unidentifiable);
+        return Some((base, unidentifiable));
     }
     base.sort_by_key(|b| b.columns[0].0);
     for b in &mut base {
         b.columns[1..].sort_by_key(|(p, _)| *p);
     }
     unidentifiable.sort_unstable();
-    (base, unidentifiable)
+    Some((base, unidentifiable))
 }
 
 /// Columns `cols` of `Y = Σ m a + Σ c v + g` (the form's pieces; its base is not used) stacked over seeded random states, with the fields
