@@ -320,17 +320,10 @@ fn energy_base(
     let half = Rational::new(1, 2)?;
     let mut energies = Vec::with_capacity(10 * nl);
     for l in 0..nl {
-        let units: Vec<PseudoInertia> = (0..10).map(|i| unit_pseudo_inertia(esym, i)).collect();
-        let mut link_m = mass_matrix::link_mass_matrices(esym, &ekin, l, &units, n).into_iter();
-        for unit in units {
-            let Some(mut m) = link_m.next() else { break };
-            for j in 0..n {
-                for k in 0..j {
-                    m[j][k] = m[k][j].clone();
-                }
-            }
+        for i in 0..10 {
             let mut js = zero.clone();
-            js[l] = unit;
+            js[l] = unit_pseudo_inertia(esym, i);
+            let m = mass_matrix::mass_matrix(esym, &ekin, &js, n);
             let mut h = gravity::potential_energy(esym, &ekin, &js, &eg);
             for (j, row) in m.iter().enumerate() {
                 for (k, e) in row.iter().enumerate() {
