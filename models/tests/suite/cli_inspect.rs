@@ -35,6 +35,8 @@ fn options_are_parsed_as_inside_the_attribute() {
          rot_z (- psi)] , gravity = [0 , 0 , - 9.81])]"
     );
     let bad = UrdfOptions { base: Some("trans_x(x".into()), ..UrdfOptions::default() };
-    let error = urdf_input("/r.urdf", &type_name("r"), &bad).unwrap_err();
+    let Err(error) = urdf_input("/r.urdf", &type_name("r"), &bad) else {
+        panic!("an unclosed --base was accepted")
+    };
     assert!(matches!(&error, CliError::Input(m) if m.starts_with("--base `trans_x(x`: ")));
 }

@@ -109,7 +109,9 @@ mod tests {
 
     #[test]
     fn a_source_that_does_not_parse_is_an_error_with_its_line() {
-        let error = models_in_source("struct A {}\nstruct B {").unwrap_err();
+        let Err(error) = models_in_source("struct A {}\nstruct B {") else {
+            panic!("a truncated struct parsed")
+        };
         assert_eq!(error.span().start().line, 2);
     }
 
