@@ -4,7 +4,11 @@
 //! (`snapshots.rs`) suite stays a binary of its own (insta names snapshot files by module path), and
 //! the compile-fail cases are the package `tests/ui` (trybuild builds its own crate). The models
 //! derived in the tests themselves, which need nothing from `wip-models`, are the package
-//! `tests/derived`, whose binary compiles while `wip-models` does.
+//! `tests/derived`, whose binary compiles while `wip-models` does. The runtime's control and
+//! simulation tests, which drive the shipped models, are modules here too: as binaries of their
+//! own they were ready with this one when `wip-models` finished, and Cargo built them first.
+//! `runtime_simulate`'s counting allocator is the binary's: it forwards to the system allocator
+//! and counts per thread, so the other tests only pay a thread-local increment.
 
 mod ascento;
 mod closed_forms;
@@ -16,6 +20,8 @@ mod inputs;
 mod puma560;
 mod reference;
 mod regressor;
+mod runtime_control;
+mod runtime_simulate;
 mod scale;
 mod structure;
 mod three_link_arm;
