@@ -15,6 +15,13 @@ fn wip(args: &[&str]) -> Output {
     wip_in(&std::env::temp_dir(), args)
 }
 
+/// `wip verify --json`, run once for the tests that read it: the whole verification takes a
+/// second or two of the test run each time.
+fn verify_json() -> &'static Output {
+    static OUTPUT: std::sync::OnceLock<Output> = std::sync::OnceLock::new();
+    OUTPUT.get_or_init(|| wip(&["verify", "--json"]))
+}
+
 fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
@@ -1153,9 +1160,9 @@ fn coverage_counts(text: &str) -> [usize; 6] {
 
 #[test]
 fn verify_json_has_every_row_and_the_text_reports_counts() {
-    let o = wip(&["verify", "--json"]);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let json: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("valid JSON");
+    let o = verify_json();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(o));
+    let json: serde_json::Value = serde_json::from_str(&stdout(o)).expect("valid JSON");
     let rows = json["rows"].as_array().unwrap();
     // 144 rows over the chapter's sections, then the assumption switch's rows.
     let chapter = rows.iter().filter(|r| r["section"] != "assumptions").count();
@@ -1227,8 +1234,7 @@ fn verify_markdown_is_one_table_per_section() {
     assert_eq!(md.lines().filter(|l| *l == "|---|---|---|---|---|---|---|---|").count(), 7);
     let table_rows =
         md.lines().filter(|l| l.starts_with("| ") && !l.starts_with("| item ")).count();
-    let json: serde_json::Value =
-        serde_json::from_str(&stdout(&wip(&["verify", "--json"]))).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&stdout(verify_json())).unwrap();
     assert_eq!(table_rows, json["rows"].as_array().unwrap().len());
     assert!(md.contains("| 3.80 (no reaction) | agrees |"), "{md}");
 }
