@@ -1,6 +1,6 @@
 //! The integration tests of the generated dynamics, one module per subject, built as one test
 //! binary: every module links the same `wip-models` and instantiates the same generic runtime
-//! code, so one binary compiles and links that once instead of sixteen times. The snapshot
+//! code, so one binary compiles and links that once instead of once per module. The snapshot
 //! (`snapshots.rs`) suite stays a binary of its own (insta names snapshot files by module path), and
 //! the compile-fail cases are the package `tests/ui` (trybuild builds its own crate). The models
 //! derived in the tests themselves, which need nothing from `wip-models`, are the package

@@ -640,10 +640,12 @@ pub fn group(sym: &mut Sym, cols: &[Vec<Poly>]) -> (Vec<BaseParameter>, Vec<usiz
     }
     sym.clear_exceeded();
     // Without fraction-free steps the elimination is never abandoned; were it, every non-zero
-    // column its own base parameter is correct, if not minimal.
+    // column its own base parameter (the zero ones unidentifiable) is correct, if not minimal.
     group_with(sym, cols, Steps::Plain).unwrap_or_else(|| {
-        let base = (0..cols.len()).map(|p| BaseParameter { columns: vec![(p, Poly::one())] });
-        (base.collect(), Vec::new())
+        let (zero, base): (Vec<usize>, Vec<usize>) =
+            (0..cols.len()).partition(|&p| cols[p].iter().all(Poly::is_zero));
+        let base = base.into_iter().map(|p| BaseParameter { columns: vec![(p, Poly::one())] });
+        (base.collect(), zero)
     })
 }
 
