@@ -24,7 +24,7 @@ mkdir -p "$dir"
 export CARGO_TARGET_DIR="$dir/target"
 
 cargo build -q --release --manifest-path "$root/Cargo.toml" -p wip-derive-core --example expand_time
-expand="$root/target/release/examples/expand_time"
+expand="$CARGO_TARGET_DIR/release/examples/expand_time"
 
 # One crate per model, in one workspace so that the dependencies are built once per profile.
 members=()

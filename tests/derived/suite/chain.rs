@@ -5,7 +5,9 @@
 //! scale_check` (their code takes minutes to compile at the test profile's opt-level). Their M, C q̇ + G and C come from the symbolic recursions
 //! alone, so each is checked against what is independent of them: the runtime's numerical CRBA
 //! and RNEA (relative 1e-10), and finite differences of M for Ṁ − 2C skew-symmetric, the
-//! Lagrange equations and G = ∇P; the Christoffel symbols, composed from C, against C itself.
+//! Lagrange equations and G = ∇P; the Christoffel symbols, composed from C, against C itself;
+//! the regressors Y, Y_b and Φ against M, C and G. Its C and regressor are long enough to be
+//! emitted in segments (`wip-derive/core/src/emit/segments.rs`), and this is their test.
 //!
 //! Tolerances: 1e-10 relative against the reference (two summation orders over up to 30 links);
 //! the identities exact to 1e-10 relative; finite differences 1e-6.
@@ -26,6 +28,7 @@ macro_rules! chain {
             let model = $ty::default();
             assert_agrees(&model, $samples, 700 + $n, REFERENCE);
             structure(&model, $samples, 3.0, 800 + $n).assert_ok(stringify!($ty), EXACT, FD);
+            crate::random_trees::check_regressor(&model, stringify!($ty), 900 + $n);
             // Past the closed forms, C is the recursion's.
             assert!(
                 <$ty as Model<$n>>::EQUATIONS_TEXT

@@ -31,6 +31,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod program;
+pub mod segments;
 pub mod text;
 
 use proc_macro2::TokenStream;

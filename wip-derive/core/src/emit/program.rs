@@ -21,6 +21,8 @@ use crate::plan::{FormInputs, FormOperands, Output};
 use crate::schedule::{Instr, Operand, Term};
 use crate::sym::Rational;
 
+use super::segments::{input_of, locals_of, worth_splitting, Store, Stores};
+
 /// Programs longer than this are written by dependency level.
 pub const GROUPED_FROM: usize = 1000;
 
@@ -32,7 +34,8 @@ pub fn u(i: usize) -> Literal {
     Literal::usize_unsuffixed(i)
 }
 
-fn local(i: usize) -> proc_macro2::Ident {
+/// The name of local `i`.
+pub(super) fn local(i: usize) -> proc_macro2::Ident {
     format_ident!("__wip_{}", i)
 }
 
@@ -253,50 +256,27 @@ impl Render<'_> {
 
     /// A program and its output as a function body.
     pub fn body(&self, instrs: &[Instr], output: &Output) -> TokenStream {
+        if let Some(stores) = self.stores(output) {
+            if worth_splitting(instrs, &stores) {
+                return self.split(instrs, &stores);
+            }
+            let code = self.instrs(instrs);
+            let init = &stores.init;
+            let items = stores.items.iter().map(|s| &s.tokens);
+            return quote! {
+                #code
+                let mut __wip_out = #init;
+                #(#items)*
+                __wip_out
+            };
+        }
         let code = self.instrs(instrs);
         let tail = match output {
-            Output::Matrix { rows, cols, entries } => {
-                let assign = entries.iter().map(|&(r, c, op)| {
-                    let (v, r, c) = (self.operand(op), u(r), u(c));
-                    quote!(__wip_out[(#r, #c)] = #v;)
-                });
-                let (r, c) = (u(*rows), u(*cols));
-                quote! {
-                    let mut __wip_out = ::wip_runtime::__private::nalgebra::SMatrix::<T, #r, #c>::zeros();
-                    #(#assign)*
-                    __wip_out
-                }
-            }
-            Output::Vector { len, entries } => {
-                let assign = entries.iter().map(|&(k, op)| {
-                    let (v, k) = (self.operand(op), u(k));
-                    quote!(__wip_out[#k] = #v;)
-                });
-                let r = u(*len);
-                quote! {
-                    let mut __wip_out = ::wip_runtime::__private::nalgebra::SVector::<T, #r>::zeros();
-                    #(#assign)*
-                    __wip_out
-                }
-            }
+            Output::Matrix { .. }
+            | Output::Vector { .. }
+            | Output::Christoffel { .. }
+            | Output::LinearForm { .. } => unreachable!("assembled by stores"),
             Output::Scalar(op) => self.operand(*op),
-            Output::Christoffel { n, entries } => {
-                let mut assign = TokenStream::new();
-                for &(i, j, k, op) in entries {
-                    let v = self.operand(op);
-                    let (li, lj, lk) = (u(i), u(j), u(k));
-                    assign.extend(quote!(__wip_out[#li][#lj][#lk] = #v;));
-                    if i != j {
-                        assign.extend(quote!(__wip_out[#lj][#li][#lk] = #v;));
-                    }
-                }
-                let nn = u(*n);
-                quote! {
-                    let mut __wip_out = [[[::wip_runtime::__private::nalgebra::zero::<T>(); #nn]; #nn]; #nn];
-                    #assign
-                    __wip_out
-                }
-            }
             Output::FrameArguments(items) => {
                 let n = u(self.model.coordinates.len());
                 let mut assign = TokenStream::new();
@@ -316,9 +296,6 @@ impl Render<'_> {
                     assign.extend(quote!(__wip_out[#e].convective = #c;));
                 }
                 assign
-            }
-            Output::LinearForm { form, columns, inputs } => {
-                self.linear_form(form, columns, *inputs)
             }
             Output::Constants(slots) => {
                 // Numbers only (a URDF's): the compiler need not fold thousands of them.
@@ -383,52 +360,133 @@ impl Render<'_> {
         )
     }
 
-    /// `let mut __wip_out = zeros(); __wip_out[(k, col)] = Σ m·a[j] + Σ c·v[j] + g; …`.
-    fn linear_form(
-        &self,
-        ops: &FormOperands,
-        columns: &[usize],
-        inputs: FormInputs,
-    ) -> TokenStream {
-        let (acc, vel) = match inputs {
-            FormInputs::Acceleration => (quote!(__wip_qdd), quote!(__wip_qd)),
-            FormInputs::Reference => (quote!(__wip_qdd_r), quote!(__wip_qd_r)),
-            FormInputs::Independent => (quote!(__wip_nud), quote!(__wip_nu)),
+    /// The outputs assembled statement by statement into a `__wip_out` of a known type
+    /// (matrices, vectors, the Christoffel symbols, the regressors); `None` for the others.
+    pub fn stores(&self, output: &Output) -> Option<Stores> {
+        let nalgebra = quote!(::wip_runtime::__private::nalgebra);
+        let store = |tokens: TokenStream, ops: Vec<Operand>, inputs: Vec<&'static str>| Store {
+            weight: ops.len().max(1),
+            locals: locals_of(ops),
+            tokens,
+            inputs,
+        };
+        let stores = match output {
+            Output::Matrix { rows, cols, entries } => {
+                let (r, c) = (u(*rows), u(*cols));
+                let items = entries.iter().map(|&(row, col, op)| {
+                    let (v, row, col) = (self.operand(op), u(row), u(col));
+                    let inputs = input_of(op).into_iter().collect();
+                    store(quote!(__wip_out[(#row, #col)] = #v;), vec![op], inputs)
+                });
+                Stores {
+                    ty: quote!(#nalgebra::SMatrix<T, #r, #c>),
+                    init: quote!(#nalgebra::SMatrix::<T, #r, #c>::zeros()),
+                    items: items.collect(),
+                }
+            }
+            Output::Vector { len, entries } => {
+                let r = u(*len);
+                let items = entries.iter().map(|&(k, op)| {
+                    let (v, k) = (self.operand(op), u(k));
+                    let inputs = input_of(op).into_iter().collect();
+                    store(quote!(__wip_out[#k] = #v;), vec![op], inputs)
+                });
+                Stores {
+                    ty: quote!(#nalgebra::SVector<T, #r>),
+                    init: quote!(#nalgebra::SVector::<T, #r>::zeros()),
+                    items: items.collect(),
+                }
+            }
+            Output::Christoffel { n, entries } => {
+                let nn = u(*n);
+                let items = entries.iter().map(|&(i, j, k, op)| {
+                    let v = self.operand(op);
+                    let (li, lj, lk) = (u(i), u(j), u(k));
+                    let mut tokens = quote!(__wip_out[#li][#lj][#lk] = #v;);
+                    if i != j {
+                        tokens.extend(quote!(__wip_out[#lj][#li][#lk] = #v;));
+                    }
+                    store(tokens, vec![op], input_of(op).into_iter().collect())
+                });
+                Stores {
+                    ty: quote!([[[T; #nn]; #nn]; #nn]),
+                    init: quote!([[[#nalgebra::zero::<T>(); #nn]; #nn]; #nn]),
+                    items: items.collect(),
+                }
+            }
+            Output::LinearForm { form, columns, inputs } => {
+                self.linear_form(form, columns, *inputs)
+            }
+            Output::Scalar(_)
+            | Output::FrameArguments(_)
+            | Output::Constants(_)
+            | Output::Inertias { .. }
+            | Output::ParameterVector(_) => return None,
+        };
+        Some(stores)
+    }
+
+    /// `__wip_out[(k, col)] = Σ m·a[j] + Σ c·v[j] + g; …`.
+    fn linear_form(&self, ops: &FormOperands, columns: &[usize], inputs: FormInputs) -> Stores {
+        let (acc, vel, acc_name, vel_name) = match inputs {
+            FormInputs::Acceleration => {
+                (quote!(__wip_qdd), quote!(__wip_qd), "__wip_qdd", "__wip_qd")
+            }
+            FormInputs::Reference => {
+                (quote!(__wip_qdd_r), quote!(__wip_qd_r), "__wip_qdd_r", "__wip_qd_r")
+            }
+            FormInputs::Independent => {
+                (quote!(__wip_nud), quote!(__wip_nu), "__wip_nud", "__wip_nu")
+            }
         };
         let rows = ops.g.len();
-        let mut assign = TokenStream::new();
+        let mut items = Vec::new();
         for k in 0..rows {
             for (col, &p) in columns.iter().enumerate() {
                 let mut terms = Vec::new();
+                let mut read = Vec::new();
+                let mut inputs = Vec::new();
                 for &(j, op) in &ops.m[k][p] {
                     let (v, j) = (self.operand(op), u(j));
                     terms.push(quote!(#v * #acc[#j]));
+                    read.push(op);
+                    inputs.push(acc_name);
                 }
                 for &(j, op) in &ops.c[k][p] {
                     let (v, j) = (self.operand(op), u(j));
                     terms.push(quote!(#v * #vel[#j]));
+                    read.push(op);
+                    inputs.push(vel_name);
                 }
                 if let Some(op) = ops.g[k][p] {
                     terms.push(self.operand(op));
+                    read.push(op);
                 }
                 if terms.is_empty() {
                     continue;
                 }
+                inputs.extend(read.iter().copied().filter_map(input_of));
                 let (kl, cl) = (u(k), u(col));
-                assign.extend(quote!(__wip_out[(#kl, #cl)] = #(#terms)+*;));
+                items.push(Store {
+                    tokens: quote!(__wip_out[(#kl, #cl)] = #(#terms)+*;),
+                    weight: terms.len(),
+                    locals: locals_of(read),
+                    inputs,
+                });
             }
         }
         let (rl, cols) = (u(rows), u(columns.len()));
-        quote! {
-            let mut __wip_out = ::wip_runtime::__private::nalgebra::SMatrix::<T, #rl, #cols>::zeros();
-            #assign
-            __wip_out
+        let nalgebra = quote!(::wip_runtime::__private::nalgebra);
+        Stores {
+            ty: quote!(#nalgebra::SMatrix<T, #rl, #cols>),
+            init: quote!(#nalgebra::SMatrix::<T, #rl, #cols>::zeros()),
+            items,
         }
     }
 }
 
 /// The operands an instruction reads.
-fn reads(i: &Instr) -> Vec<Operand> {
+pub(super) fn reads(i: &Instr) -> Vec<Operand> {
     match i {
         Instr::Mul { a, b, .. } => vec![*a, *b],
         Instr::Recip { a, .. } | Instr::SinCos { arg: a, .. } => vec![*a],
@@ -438,31 +496,34 @@ fn reads(i: &Instr) -> Vec<Operand> {
     }
 }
 
+/// The locals an instruction defines.
+pub(super) fn defined(i: &Instr) -> Vec<usize> {
+    match i {
+        Instr::Mul { dst, .. } | Instr::Recip { dst, .. } | Instr::Sum { dst, .. } => vec![*dst],
+        Instr::SinCos { sin, cos, .. } => vec![*sin, *cos],
+    }
+}
+
 /// Instruction indices by dependency level (an instruction's level is one more than the highest
-/// level of the locals it reads), each level in program order.
+/// level of the locals it reads; a local the program does not define, a segment's load, is there
+/// from the start), each level in program order.
 fn levels(instrs: &[Instr]) -> Vec<Vec<usize>> {
-    let mut level_of_local: Vec<usize> = Vec::new();
+    let mut level_of_local: Vec<Option<usize>> = Vec::new();
     let mut out: Vec<Vec<usize>> = Vec::new();
     for (index, i) in instrs.iter().enumerate() {
         let level = reads(i)
             .iter()
             .filter_map(|op| match op {
-                Operand::Local(l) => Some(level_of_local[*l] + 1),
+                Operand::Local(l) => level_of_local.get(*l).copied().flatten().map(|v| v + 1),
                 _ => None,
             })
             .max()
             .unwrap_or(0);
-        let defined: Vec<usize> = match i {
-            Instr::Mul { dst, .. } | Instr::Recip { dst, .. } | Instr::Sum { dst, .. } => {
-                vec![*dst]
-            }
-            Instr::SinCos { sin, cos, .. } => vec![*sin, *cos],
-        };
-        for d in defined {
+        for d in defined(i) {
             if level_of_local.len() <= d {
-                level_of_local.resize(d + 1, 0);
+                level_of_local.resize(d + 1, None);
             }
-            level_of_local[d] = level;
+            level_of_local[d] = Some(level);
         }
         if out.len() <= level {
             out.resize(level + 1, Vec::new());
