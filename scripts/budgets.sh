@@ -4,8 +4,10 @@
 # For each model (spatial chains of N links with every parameter a field, from
 # tests/chain_source.rs, and the 13-DoF arm on the full WIP base, models/src/wip_arm.rs) this
 # prints: the engine's expansion time (release engine, median of 7) and the generated source size;
-# then, for a crate that declares only that model and depends on wip-runtime: the time and peak
-# memory of `cargo build` of that crate alone (its dependencies built beforehand, so the figure
+# then, for a crate that declares only that model, depends on wip-runtime and calls every
+# generated function once at f64 (as a binary or a test using the model does; declared alone,
+# generic functions are never compiled to machine code): the time and peak memory of
+# `cargo build` of that crate alone (its dependencies built beforehand, so the figure
 # is the model's own cost: macro expansion plus compiling the generated code), in the default
 # dev profile (the engine unoptimised, as a user's debug build runs it) and in release, and the
 # rebuild after changing one number in an attribute (`gravity = [0, 0, -g]` becomes
@@ -32,10 +34,37 @@ for s in "${sizes[@]}"; do
   crate="$dir/m_$s"
   mkdir -p "$crate/src"
   if [[ $s == wip-arm ]]; then
+    cp -r "$root/models/descriptions" "$crate/"   # what its `include = "…"` reads
     { echo "use wip_runtime::Model;"; sed -n '/^#\[derive(Model/,$p' "$root/models/src/wip_arm.rs"; } >"$crate/src/lib.rs"
+    name=WipArm n=13 reduced="use wip_runtime::Constrained;
+    let nu = wip_runtime::nalgebra::SVector::<f64, 10>::repeat(x);
+    s += m.reduced_mass_matrix(&q).sum() + m.reduced_coriolis_matrix(&q, &nu).sum()
+        + m.reduced_nonlinear_effects(&q, &nu).sum() + m.reduced_gravity(&q).sum()
+        + m.null_space_basis_rate(&q, &q).sum();"
   else
     "$expand" --chain "$s" --print >"$crate/src/lib.rs"
+    name=Chain$s n=$s reduced=
   fi
+  # Every generated function at f64, as a binary or test that uses the model compiles them (a
+  # crate that only declares a model compiles none of them to machine code: they are generic).
+  cat >>"$crate/src/lib.rs" <<EOF
+
+/// Every generated function at f64.
+#[allow(unused_mut)]
+pub fn exercise(x: f64) -> f64 {
+    use wip_runtime::{Model, Regressor};
+    let m = $name::default();
+    let q = wip_runtime::nalgebra::SVector::<f64, $n>::repeat(x);
+    let c = m.christoffel(&q);
+    let mut s = m.mass_matrix(&q).sum() + m.coriolis_matrix(&q, &q).sum()
+        + m.nonlinear_effects(&q, &q).sum() + m.coriolis_vector(&q, &q).sum() + m.gravity(&q).sum()
+        + c[0][0][0] + m.forward_dynamics(&q, &q, &q).sum() + m.potential_energy(&q)
+        + m.regressor(&q, &q, &q).sum() + m.slotine_li_regressor(&q, &q, &q, &q).sum()
+        + m.base_regressor(&q, &q, &q).sum();
+    $reduced
+    s
+}
+EOF
   cat >"$crate/Cargo.toml" <<EOF
 [package]
 name = "m_${s//-/_}"
@@ -61,7 +90,7 @@ echo
 for s in "${sizes[@]}"; do
   crate="$dir/m_$s"
   pkg="m_${s//-/_}"
-  line=$("$expand" "$crate/src/lib.rs" | grep -v stages | head -1)
+  line=$(CARGO_MANIFEST_DIR="$crate" "$expand" "$crate/src/lib.rs" | grep -v stages | head -1)
   ms=$(sed -E 's/.*median ([0-9.]+) ms.*/\1/' <<<"$line")
   bytes=$(sed -E 's/.* ([0-9]+) bytes of tokens.*/\1/' <<<"$line")
   printf '%-8s %12s %12s' "$s" "$ms" "$((bytes / 1000))"
