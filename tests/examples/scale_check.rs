@@ -1,6 +1,8 @@
 //! The checks of `tests/derived/suite/chain.rs` on the 20- and 30-link spatial chains (every parameter a
-//! field, `tests/chain_source.rs`), whose generated code takes minutes to compile at the test
-//! profile's opt-level and so stays out of `cargo test`:
+//! field, `tests/chain_source.rs`) and on random kinematic trees of 12, 20 and 30 coordinates
+//! (`tests/random_tree_source.rs`: chains and trees with random parents, revolute and prismatic
+//! joints about arbitrary axes, DH and modified DH rows, random physical inertias), whose generated
+//! code takes minutes to compile at the test profile's opt-level and so stays out of `cargo test`:
 //!
 //! ```text
 //! cargo run --release -p wip-tests --features large-models --example scale_check
@@ -17,6 +19,7 @@ use wip_runtime::Model;
 use wip_tests::{compare_with_reference, structure};
 
 include!(concat!(env!("OUT_DIR"), "/large_chains.rs"));
+include!(concat!(env!("OUT_DIR"), "/large_trees.rs"));
 
 const REFERENCE: f64 = 1e-10;
 const EXACT: f64 = 1e-10;
@@ -47,7 +50,14 @@ fn check<M: Model<N> + Default, const N: usize>(samples: usize, seed: u64) -> bo
 }
 
 fn main() -> ExitCode {
-    let ok = check::<Chain20, 20>(20, 720) & check::<Chain30, 30>(20, 730);
+    let mut ok = check::<Chain20, 20>(20, 720) & check::<Chain30, 30>(20, 730);
+    macro_rules! check_tree {
+        ($module:ident, $ty:ident, $dof:literal, $summary:literal) => {
+            println!("{}: {}", stringify!($ty), $summary);
+            ok &= check::<$ty, $dof>(20, 740 + $dof);
+        };
+    }
+    for_each_random_tree!(check_tree);
     if ok {
         println!("every error within tolerance (reference {REFERENCE:e}, identities {EXACT:e}, finite differences {FD:e})");
         ExitCode::SUCCESS
