@@ -31,7 +31,8 @@ pub struct Recursive {
     pub nonlinear_effects: Vec<Poly>,
     /// `C(q, q̇) q̇` by Newton–Euler with `q̈ = 0` and no gravity.
     pub coriolis_vector: Vec<Poly>,
-    /// `G(q)` by Newton–Euler with `q̇ = q̈ = 0`.
+    /// `G(q)` by Newton–Euler with `q̇ = q̈ = 0`, the subtrees' wrenches lumped into their masses
+    /// and first moments.
     pub gravity: Vec<Poly>,
     /// The Christoffel-consistent `C(q, q̇)` (row k, column j) by the recursion of
     /// [`super::coriolis`].
@@ -306,7 +307,7 @@ pub fn recursive(
 
     let nonlinear_effects = newton_euler(sym, &nodes, &inertias, gravity_vector, n, true);
     let coriolis_vector = newton_euler(sym, &nodes, &inertias, &Default::default(), n, true);
-    let gravity = newton_euler(sym, &nodes, &inertias, gravity_vector, n, false);
+    let gravity = gravity_by_first_moments(sym, &nodes, &inertias, gravity_vector, n);
     let coriolis_matrix = super::coriolis::coriolis_matrix(sym, &nodes, n);
 
     // Composite rigid bodies: H over the joints, then M = Aᵀ H A with A_kj = ∂a_k/∂q_j.
@@ -385,6 +386,62 @@ fn newton_euler(
                 wrenches[p][i] = sym.add(&wrenches[p][i], &up[i]);
             }
             wrenches[p] = share6(sym, wrenches[p].clone());
+        }
+    }
+    generalized(sym, nodes, &joint_forces, n)
+}
+
+/// `G(q)`: Newton–Euler at rest, with each subtree's gravity wrench lumped. At q̇ = q̈ = 0 with
+/// the base accelerating at `a = −g`, every body's wrench is `[h × a; m a]` (mass m, first moment
+/// h about the node's origin), and a wrench sum is linear in (m, h): so the backward pass can
+/// carry the subtree's mass `M_k` (parameters only, folded) and first moment `H_k` instead of its
+/// wrench, `H_parent += M_k p_k + R_k H_k`, and each joint takes `sᵀ [H_k × a_k; M_k a_k]`, a_k
+/// being `a` in node k's coordinates (`a_k = R_kᵀ a_parent`). Per joint that is one rotation of
+/// H, one of a and one component of a cross product, where the plain recursion moves a whole
+/// wrench (two rotations and a cross product) and forms every body's.
+fn gravity_by_first_moments(
+    sym: &mut Sym,
+    nodes: &[Node],
+    inertias: &[SpatialInertia],
+    gravity_vector: &[Poly; 3],
+    n: usize,
+) -> Vec<Poly> {
+    let base: Vec3 = gravity_vector.clone().map(|g| sym.neg(&g));
+    let mut accelerations: Vec<Vec3> = Vec::with_capacity(nodes.len());
+    for node in nodes {
+        let parent = node.parent.map_or(&base, |p| &accelerations[p]);
+        let a = rotate_back(sym, &node.x.r, parent);
+        accelerations.push(a.map(|x| sym.share(x)));
+    }
+    let mut masses: Vec<Poly> = inertias.iter().map(|i| i.mass.clone()).collect();
+    let mut moments: Vec<Vec3> = inertias.iter().map(|i| i.first_moment.clone()).collect();
+    let mut joint_forces = vec![Poly::zero(); nodes.len()];
+    for k in (0..nodes.len()).rev() {
+        let (m, h, a) = (&masses[k], &moments[k], &accelerations[k]);
+        let axis = nodes[k].axis;
+        joint_forces[k] = match nodes[k].kind {
+            // (H × a)_axis
+            ElementaryKind::Rotation => {
+                let (i, j) = ((axis + 1) % 3, (axis + 2) % 3);
+                let x = sym.mul(&h[i], &a[j]);
+                let y = sym.mul(&h[j], &a[i]);
+                sym.sub(&x, &y)
+            }
+            ElementaryKind::Translation => sym.mul(m, &a[axis]),
+        };
+        if let Some(p) = nodes[k].parent {
+            let x = &nodes[k].x;
+            let rh = rotate(sym, &x.r, h);
+            let mut up: Vec3 = Default::default();
+            for i in 0..3 {
+                let mp = sym.mul(m, &x.p[i]);
+                up[i] = sym.add(&mp, &rh[i]);
+                up[i] = sym.add(&moments[p][i], &up[i]);
+                up[i] = sym.share(up[i].clone());
+            }
+            let total = sym.add(&masses[p], m);
+            masses[p] = total;
+            moments[p] = up;
         }
     }
     generalized(sym, nodes, &joint_forces, n)
