@@ -38,7 +38,7 @@ use crate::schedule::{Instr, Operand};
 pub const SPLIT_FROM: usize = 3000;
 
 /// The weight of one segment: instructions, plus the terms of the output stores it holds.
-pub const SEGMENT: usize = 1500;
+pub const SEGMENT: usize = 4000;
 
 /// One statement writing into `__wip_out`.
 pub struct Store {
