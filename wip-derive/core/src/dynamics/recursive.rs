@@ -305,8 +305,8 @@ pub fn recursive(
     let inertias: Vec<SpatialInertia> =
         nodes.iter().map(|nd| SpatialInertia::from_pseudo(sym, &nd.inertia)).collect();
 
-    let nonlinear_effects = newton_euler(sym, &nodes, &inertias, gravity_vector, n, true);
-    let coriolis_vector = newton_euler(sym, &nodes, &inertias, &Default::default(), n, true);
+    let nonlinear_effects = newton_euler(sym, &nodes, &inertias, gravity_vector, n);
+    let coriolis_vector = newton_euler(sym, &nodes, &inertias, &Default::default(), n);
     let gravity = gravity_by_first_moments(sym, &nodes, &inertias, gravity_vector, n);
     let coriolis_matrix = super::coriolis::coriolis_matrix(sym, &nodes, n);
 
@@ -360,17 +360,16 @@ pub fn recursive(
     Recursive { mass_matrix, nonlinear_effects, coriolis_vector, gravity, coriolis_matrix }
 }
 
-/// Newton–Euler with `q̈ = 0`: `C(q, q̇) q̇ + G(q)` with the base accelerating at `−g`, or `G(q)`
-/// alone when not `moving` (q̇ = 0).
+/// Newton–Euler with `q̈ = 0`: `C(q, q̇) q̇ + G(q)` with the base accelerating at `−g` (`C q̇`
+/// alone for g = 0).
 fn newton_euler(
     sym: &mut Sym,
     nodes: &[Node],
     inertias: &[SpatialInertia],
     gravity_vector: &[Poly; 3],
     n: usize,
-    moving: bool,
 ) -> Vec<Poly> {
-    let (twists, accelerations) = forward(sym, nodes, gravity_vector, None, moving);
+    let (twists, accelerations) = forward(sym, nodes, gravity_vector, None);
     let mut wrenches: Vec<Spatial> = Vec::with_capacity(nodes.len());
     for k in 0..nodes.len() {
         let f = body_wrench(sym, &inertias[k], &twists[k], &accelerations[k]);
@@ -475,7 +474,6 @@ pub(super) fn forward(
     nodes: &[Node],
     gravity_vector: &[Poly; 3],
     qdd: Option<&[Poly]>,
-    moving: bool,
 ) -> (Vec<Spatial>, Vec<Spatial>) {
     let base_acceleration: Spatial = [
         Poly::zero(),
@@ -493,16 +491,14 @@ pub(super) fn forward(
             None => (Spatial::default(), base_acceleration.clone()),
         };
         let mut rate = Poly::zero();
-        let mut second = if moving { node.convective.clone() } else { Poly::zero() };
+        let mut second = node.convective.clone();
         for (j, g) in node.gradient.iter().enumerate() {
             if g.is_zero() {
                 continue;
             }
-            if moving {
-                let qd = sym.vel(j);
-                let t = sym.mul(g, &qd);
-                rate = sym.add(&rate, &t);
-            }
+            let qd = sym.vel(j);
+            let t = sym.mul(g, &qd);
+            rate = sym.add(&rate, &t);
             if let Some(qdd) = qdd {
                 let t = sym.mul(g, &qdd[j]);
                 second = sym.add(&second, &t);
@@ -575,7 +571,7 @@ pub fn regressor_columns(
     let zero: Vec<PseudoInertia> = vec![Default::default(); model.links.len()];
     let (nodes, anchors) = nodes(sym, model, kin, frame_arguments, &zero);
     let qdd: Vec<Poly> = (0..n).map(|j| sym.vel(n + j)).collect();
-    let (twists, accelerations) = forward(sym, &nodes, gravity_vector, Some(&qdd), true);
+    let (twists, accelerations) = forward(sym, &nodes, gravity_vector, Some(&qdd));
     let mut columns = Vec::new();
     for (l, units) in unit_inertias.iter().enumerate() {
         for unit in units {

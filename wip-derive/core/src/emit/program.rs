@@ -21,7 +21,7 @@ use crate::plan::{FormInputs, FormOperands, Output};
 use crate::schedule::{Instr, Operand, Term};
 use crate::sym::Rational;
 
-use super::segments::{input_of, locals_of, worth_splitting, Store, Stores};
+use super::segments::{worth_splitting, Store, Stores};
 
 /// Programs longer than this are written by dependency level.
 pub const GROUPED_FROM: usize = 1000;
@@ -364,19 +364,13 @@ impl Render<'_> {
     /// (matrices, vectors, the Christoffel symbols, the regressors); `None` for the others.
     pub fn stores(&self, output: &Output) -> Option<Stores> {
         let nalgebra = quote!(::wip_runtime::__private::nalgebra);
-        let store = |tokens: TokenStream, ops: Vec<Operand>, inputs: Vec<&'static str>| Store {
-            weight: ops.len().max(1),
-            locals: locals_of(ops),
-            tokens,
-            inputs,
-        };
+        let store = |tokens: TokenStream, op: Operand| Store::new(tokens, vec![op], Vec::new(), 1);
         let stores = match output {
             Output::Matrix { rows, cols, entries } => {
                 let (r, c) = (u(*rows), u(*cols));
                 let items = entries.iter().map(|&(row, col, op)| {
                     let (v, row, col) = (self.operand(op), u(row), u(col));
-                    let inputs = input_of(op).into_iter().collect();
-                    store(quote!(__wip_out[(#row, #col)] = #v;), vec![op], inputs)
+                    store(quote!(__wip_out[(#row, #col)] = #v;), op)
                 });
                 Stores {
                     ty: quote!(#nalgebra::SMatrix<T, #r, #c>),
@@ -388,8 +382,7 @@ impl Render<'_> {
                 let r = u(*len);
                 let items = entries.iter().map(|&(k, op)| {
                     let (v, k) = (self.operand(op), u(k));
-                    let inputs = input_of(op).into_iter().collect();
-                    store(quote!(__wip_out[#k] = #v;), vec![op], inputs)
+                    store(quote!(__wip_out[#k] = #v;), op)
                 });
                 Stores {
                     ty: quote!(#nalgebra::SVector<T, #r>),
@@ -406,7 +399,7 @@ impl Render<'_> {
                     if i != j {
                         tokens.extend(quote!(__wip_out[#lj][#li][#lk] = #v;));
                     }
-                    store(tokens, vec![op], input_of(op).into_iter().collect())
+                    store(tokens, op)
                 });
                 Stores {
                     ty: quote!([[[T; #nn]; #nn]; #nn]),
@@ -465,14 +458,9 @@ impl Render<'_> {
                 if terms.is_empty() {
                     continue;
                 }
-                inputs.extend(read.iter().copied().filter_map(input_of));
                 let (kl, cl) = (u(k), u(col));
-                items.push(Store {
-                    tokens: quote!(__wip_out[(#kl, #cl)] = #(#terms)+*;),
-                    weight: terms.len(),
-                    locals: locals_of(read),
-                    inputs,
-                });
+                let tokens = quote!(__wip_out[(#kl, #cl)] = #(#terms)+*;);
+                items.push(Store::new(tokens, read, inputs, terms.len()));
             }
         }
         let (rl, cols) = (u(rows), u(columns.len()));

@@ -52,6 +52,20 @@ pub struct Store {
     pub weight: usize,
 }
 
+impl Store {
+    /// A statement reading the operands `ops` (their locals and inputs follow from them) and the
+    /// inputs `named` beyond them, of weight `weight`.
+    pub fn new(
+        tokens: TokenStream,
+        ops: Vec<Operand>,
+        mut named: Vec<&'static str>,
+        weight: usize,
+    ) -> Store {
+        named.extend(ops.iter().copied().filter_map(input_of));
+        Store { tokens, locals: locals_of(ops), inputs: named, weight }
+    }
+}
+
 /// An output assembled by statements into a `__wip_out` of a known type.
 pub struct Stores {
     /// The type of `__wip_out`.
