@@ -204,10 +204,12 @@ pub trait Model<const N: usize>: Mechanism<N> {
     }
 
     /// Forward dynamics `q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇ − G(q))` (eq. 3.59 solved for q̈), `tau` the
-    /// generalized forces (N·m or N by coordinate type). The derive emits M and C q̇ + G followed
-    /// by a factorization `M = Lᵀ D L` that follows the tree's sparsity (Featherstone, *Rigid Body
-    /// Dynamics Algorithms*, 2008, §6.5, with any fill worked out at compile time); this default,
-    /// for hand-written models, is a dense Cholesky solve. A singular M (non-physical parameters)
+    /// generalized forces (N·m or N by coordinate type). The derive emits the cheaper of two
+    /// forms: M and C q̇ + G followed by a factorization `M = Lᵀ D L` that follows the tree's
+    /// sparsity (Featherstone, *Rigid Body Dynamics Algorithms*, 2008, §6.5, with any fill worked
+    /// out at compile time), or, where every joint is one coordinate, the articulated-body
+    /// algorithm run on symbols (ibid. §7.3), O(n) for any tree. This default, for hand-written
+    /// models, is a dense Cholesky solve. A singular M (non-physical parameters)
     /// gives non-finite components: [`Model::try_forward_dynamics`] reports it as an error.
     fn forward_dynamics_with<T: Scalar>(
         k: &Self::Constants<T>,

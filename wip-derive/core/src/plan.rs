@@ -31,6 +31,8 @@ pub enum Form {
     NewtonEuler,
     /// The symbolic Christoffel-consistent recursion of Echeandia and Wensing (2021).
     CoriolisRecursion,
+    /// The symbolic articulated-body recursion (Featherstone 2008, §7.3).
+    ArticulatedBody,
     /// A reduced function with S(q) substituted into the expanded closed forms.
     Expanded,
     /// Other generated functions combined numerically (`SᵀMS`, `C(q, e_i)`, …).
@@ -47,6 +49,7 @@ impl Form {
             Form::CompositeRigidBody => "composite-rigid-body recursion",
             Form::NewtonEuler => "Newton-Euler recursion",
             Form::CoriolisRecursion => "Christoffel-consistent recursion",
+            Form::ArticulatedBody => "articulated-body recursion",
             Form::Expanded => "expanded closed form",
             Form::Composed => "composed from other generated functions",
             Form::Direct => "closed form",
@@ -578,7 +581,7 @@ pub fn plan(d: &Derived) -> Plan {
         }),
     }
 
-    plan_forward_dynamics(&mut plan, n);
+    plan_forward_dynamics(&mut plan, &mut consts, d);
 
     let c = candidate(sym, &consts, Form::Direct, None, |s| {
         Output::Scalar(s.value(&d.potential_energy))
@@ -659,7 +662,9 @@ pub fn plan(d: &Derived) -> Plan {
     plan
 }
 
-/// Forward dynamics from the planned M and C q̇ + G and a sparse `M = Lᵀ D L`.
+/// The sparse factorization `M = Lᵀ D L` of the planned M: for each row k the columns of its
+/// non-zeros left of the diagonal, fill included, and the operation count of the forward
+/// dynamics composed of the planned M, C q̇ + G and the factorization.
 ///
 /// Eliminating coordinate k (from the last to the first) subtracts `M_ik M_kj / M_kk` from every
 /// pair `i, j < k` of row k's non-zeros, which may fill entries that were zero; the fill is
@@ -667,7 +672,7 @@ pub fn plan(d: &Derived) -> Plan {
 /// can be non-zero. For a kinematic tree numbered parents first, row k's non-zeros are k's
 /// ancestors and there is no fill (Featherstone 2008, §6.5): the cost is Σ_k d_k (d_k + 3) / 2
 /// multiply-adds for depths d_k, against n³/6 for a dense factorization.
-fn plan_forward_dynamics(plan: &mut Plan, n: usize) {
+pub fn sparse_factorization(plan: &Plan, n: usize) -> (Vec<Vec<usize>>, OpCount) {
     let mut pattern = vec![vec![false; n]; n];
     if let Some(FunctionPlan {
         body: Body::Program { output: Output::Matrix { entries, .. }, .. },
@@ -697,14 +702,45 @@ fn plan_forward_dynamics(plan: &mut Plan, n: usize) {
         ops.add += 2 * row.len();
         fill[k] = row;
     }
-    plan.push(FunctionPlan {
-        owner: Trait::Model,
-        name: "forward_dynamics",
-        form: Form::Composed,
-        compared: false,
-        body: Body::Composed(Composition::ForwardDynamics { fill }),
-        ops,
+    (fill, ops)
+}
+
+/// Forward dynamics: the sparse factorization of [`sparse_factorization`] after the planned M
+/// and C q̇ + G, or, where the joints are the coordinates, the articulated-body recursion
+/// ([`crate::dynamics::articulated`]), O(n) for any tree; the cheaper of the two. The
+/// factorization wins for short chains, whose whole M costs less than the recursion's 6×6
+/// articulated inertias and reciprocals.
+fn plan_forward_dynamics(plan: &mut Plan, consts: &mut ConstTable, d: &Derived) {
+    let n = d.n;
+    let (fill, ops) = sparse_factorization(plan, n);
+    // The factorization's every step reads two entries of M (or of the right-hand side) and
+    // writes one, in memory, where a program's values live in registers and locals: counted as
+    // three additions a step for the comparison (not in the reported counts). Without it the
+    // PUMA 560 and the 6-link chain kept the factorization, which measured 0.31 and 0.54 of
+    // Pinocchio's ABA where the recursion measured 0.24 and 0.29 (`scripts/pinocchio/run.sh`).
+    let memory = {
+        let steps = ops.mul - plan.ops("mass_matrix").mul - plan.ops("nonlinear_effects").mul;
+        OpCount { add: 3 * steps, ..OpCount::default() }
+    };
+    let articulated = d.recursive.forward_dynamics.as_ref().map(|qdd| {
+        // τ_j is the velocity atom n + j: read as `ν[j]`, which the emitter binds to τ.
+        candidate(&d.sym, consts, Form::ArticulatedBody, Some(n), |s| vector_sum(s, &[qdd]))
     });
+    match articulated {
+        Some(c) if c.ops.cost() < ops.cost() + memory.cost() => {
+            let (f, table) = c.into_plan(Trait::Model, "forward_dynamics", true);
+            *consts = table;
+            plan.push(f);
+        }
+        c => plan.push(FunctionPlan {
+            owner: Trait::Model,
+            name: "forward_dynamics",
+            form: Form::Composed,
+            compared: c.is_some(),
+            body: Body::Composed(Composition::ForwardDynamics { fill }),
+            ops,
+        }),
+    }
 }
 
 /// `impl Actuated` and `impl Constrained`: B, A, S, Ṡ and the reduced dynamics, each reduced

@@ -10,7 +10,7 @@
 
 use wip_derive_core::check::from_derive_input;
 use wip_derive_core::dynamics::{derive, Derived};
-use wip_derive_core::plan::{plan, Body, Composition, Form, Plan};
+use wip_derive_core::plan::{plan, sparse_factorization, Body, Form, Plan};
 use wip_derive_core::schedule::count_ops;
 use wip_derive_core::sym::eval::Env;
 use wip_rng::Rng;
@@ -67,6 +67,13 @@ fn every_shipped_model_has_its_test() {
     assert_eq!(found, listed);
 }
 
+/// The models whose joints are not their coordinates one to one, so the articulated-body
+/// recursion does not apply: planar WIPs whose wheel angle is `x / r − θ` (two coordinates in one
+/// joint). Every other model, the spatial WIPs among them (their base is a chain of joints
+/// `x, y, ψ, θ` and the constraints act on top), gets it.
+const NOT_ARTICULATED: &[&str] =
+    &["DoublePendulumWip", "InclineWip", "PlanarWip", "PlanarWipChapter", "TelescopingWip"];
+
 /// What a model's derivation holds besides the forms every model gets.
 struct Expect {
     closed_form: bool,
@@ -90,6 +97,14 @@ fn check(name: &str, expect: Expect) {
     assert_eq!(columns.is_some(), expect.newton_euler_regressor, "{name}: Newton–Euler regressor");
     if columns.is_some() && d.lagrangian.is_some() {
         regressor_is_the_inverse_dynamics(name, &d, params, &mut rng);
+    }
+    assert_eq!(
+        d.recursive.forward_dynamics.is_some(),
+        !NOT_ARTICULATED.contains(&name),
+        "{name}: articulated-body forward dynamics"
+    );
+    if d.recursive.forward_dynamics.is_some() {
+        articulated_body_inverts_the_dynamics(name, &d, params, &mut rng);
     }
     match name {
         "PlanarWip" => {
@@ -226,17 +241,39 @@ fn regressor_is_the_inverse_dynamics(name: &str, d: &Derived, params: usize, rng
     }
 }
 
-/// The forward dynamics' factorization pattern follows the tree: for the arm on the WIP base
+/// `M q̈ + C q̇ + G = τ` for the articulated-body q̈(q, q̇, τ), with M by composite rigid bodies and
+/// C q̇ + G by Newton–Euler: three derivations that share only the joint tree.
+fn articulated_body_inverts_the_dynamics(name: &str, d: &Derived, params: usize, rng: &mut Rng) {
+    let n = d.n;
+    let qdd = d.recursive.forward_dynamics.as_ref().expect("articulated-body forward dynamics");
+    for _ in 0..3 {
+        let params: Vec<f64> = (0..params).map(|_| rng.uniform(0.2, 2.0)).collect();
+        let q: Vec<f64> = (0..n).map(|_| rng.uniform(-3.0, 3.0)).collect();
+        // q̇ then τ: the recursion reads τ as the velocity atoms n + j.
+        let rates: Vec<f64> = (0..2 * n).map(|_| rng.uniform(-2.0, 2.0)).collect();
+        let env = Env { params: &params, q: &q, qd: &rates };
+        let value = |p| d.sym.eval(p, &env);
+        let acc: Vec<f64> = qdd.iter().map(value).collect();
+        let (w, scale) = worst((0..n).map(|k| {
+            let inertial: f64 =
+                d.recursive.mass_matrix[k].iter().zip(&acc).map(|(m, a)| value(m) * a).sum();
+            (rates[n + k], value(&d.recursive.nonlinear_effects[k]) + inertial)
+        }));
+        assert!(
+            w <= 1e-11 * scale,
+            "{name}: M q̈ + C q̇ + G differs from τ by {w:e} (scale {scale:e}) for the \
+             articulated-body q̈"
+        );
+    }
+}
+
+/// The sparse factorization of M follows the tree: for the arm on the WIP base
 /// (coordinates x, y, θ, α, θ_r, θ_l, q1…q7) the wheels' rows are empty (their spin couples to no
 /// other coordinate in M) and an arm joint's row holds only coordinates on its path to the base
 /// (base coordinates, the tilt, the arm joints before it), never a wheel: no fill beyond the
 /// tree. M's own zeros stay zeros (q7's row lacks q6: a rod symmetric about its own axis).
 fn forward_dynamics_follows_the_tree(p: &Plan) {
-    let Some(Body::Composed(Composition::ForwardDynamics { fill })) =
-        p.get("forward_dynamics").map(|f| &f.body)
-    else {
-        panic!("forward dynamics is composed")
-    };
+    let (fill, _) = sparse_factorization(p, 13);
     assert!(fill[4].is_empty() && fill[5].is_empty(), "wheel rows: {:?} {:?}", fill[4], fill[5]);
     for (k, row) in fill.iter().enumerate().skip(6) {
         for &j in row {

@@ -8,6 +8,7 @@
 // three parallel arrays would hide which index is which.
 #![allow(clippy::needless_range_loop)]
 
+pub mod articulated;
 pub mod christoffel;
 pub mod constraints;
 pub mod coriolis;

@@ -37,6 +37,9 @@ pub struct Recursive {
     /// The Christoffel-consistent `C(q, q̇)` (row k, column j) by the recursion of
     /// [`super::coriolis`].
     pub coriolis_matrix: Vec<Vec<Poly>>,
+    /// `q̈(q, q̇, τ)` by the articulated-body algorithm of [`super::articulated`], the generalized
+    /// forces τ_j being the velocity atoms `n + j`; `None` where it does not apply.
+    pub forward_dynamics: Option<Vec<Poly>>,
 }
 
 /// A joint: an elementary transform whose argument depends on q.
@@ -107,7 +110,7 @@ pub(super) fn share6(sym: &mut Sym, v: Spatial) -> Spatial {
 }
 
 /// A motion vector from the parent's frame into the child's: `ω' = Rᵀ ω`, `v' = Rᵀ (v + ω × p)`.
-fn motion_to_child(sym: &mut Sym, x: &Transform, m: &Spatial) -> Spatial {
+pub(super) fn motion_to_child(sym: &mut Sym, x: &Transform, m: &Spatial) -> Spatial {
     let w = rotate_back(sym, &x.r, &m[..3]);
     let wp = cross(sym, &m[..3], &x.p);
     let vo = add3(sym, &m[3..], &wp);
@@ -116,7 +119,7 @@ fn motion_to_child(sym: &mut Sym, x: &Transform, m: &Spatial) -> Spatial {
 }
 
 /// A force vector from the child's frame into the parent's: `f' = R f`, `n' = R n + p × f'`.
-fn force_to_parent(sym: &mut Sym, x: &Transform, f: &Spatial) -> Spatial {
+pub(super) fn force_to_parent(sym: &mut Sym, x: &Transform, f: &Spatial) -> Spatial {
     let lin = rotate(sym, &x.r, &f[3..]);
     let rn = rotate(sym, &x.r, &f[..3]);
     let pf = cross(sym, &x.p, &lin);
@@ -309,6 +312,8 @@ pub fn recursive(
     let coriolis_vector = newton_euler(sym, &nodes, &inertias, &Default::default(), n);
     let gravity = gravity_by_first_moments(sym, &nodes, &inertias, gravity_vector, n);
     let coriolis_matrix = super::coriolis::coriolis_matrix(sym, &nodes, n);
+    let forward_dynamics =
+        super::articulated::forward_dynamics(sym, &nodes, &inertias, gravity_vector, n);
 
     // Composite rigid bodies: H over the joints, then M = Aᵀ H A with A_kj = ∂a_k/∂q_j.
     let mut composite: Vec<PseudoInertia> = nodes.iter().map(|nd| nd.inertia.clone()).collect();
@@ -357,7 +362,14 @@ pub fn recursive(
             mass_matrix[b][a] = s;
         }
     }
-    Recursive { mass_matrix, nonlinear_effects, coriolis_vector, gravity, coriolis_matrix }
+    Recursive {
+        mass_matrix,
+        nonlinear_effects,
+        coriolis_vector,
+        gravity,
+        coriolis_matrix,
+        forward_dynamics,
+    }
 }
 
 /// Newton–Euler with `q̈ = 0`: `C(q, q̇) q̇ + G(q)` with the base accelerating at `−g` (`C q̇`

@@ -58,7 +58,14 @@ pub fn emit(model: &Model, d: &Derived, plan: &Plan) -> TokenStream {
     let coriolis_vector_body = body("coriolis_vector");
     let gravity_body = body("gravity");
     let christoffel_body = body("christoffel");
-    let forward_body = body("forward_dynamics");
+    let forward_body = match plan.get("forward_dynamics") {
+        // The articulated-body program reads τ_j as its independent inputs `ν[j]`.
+        Some(FunctionPlan { body: Body::Program { .. }, .. }) => {
+            let b = body("forward_dynamics");
+            quote!(let __wip_nu = __wip_tau; #b)
+        }
+        _ => body("forward_dynamics"),
+    };
     let potential_body = body("potential_energy");
     let frame_body = body("frame_arguments");
     let constants_body = body("constants");
