@@ -17,6 +17,7 @@ pub mod reference;
 mod regressor;
 pub mod simulate;
 pub mod spatial;
+mod trig;
 #[cfg(feature = "std")]
 pub mod urdf;
 
@@ -51,6 +52,8 @@ pub use nalgebra;
 pub mod __private {
     pub use core;
     pub use nalgebra;
+
+    pub use crate::trig::sin_cos;
 
     /// A literal converted to the scalar type; the compiler folds it for `f64` and `f32`.
     #[inline(always)]

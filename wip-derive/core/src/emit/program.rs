@@ -108,7 +108,7 @@ impl Render<'_> {
             }
             Instr::SinCos { arg, .. } => {
                 let a = self.operand(*arg);
-                quote!(<T as ::wip_runtime::__private::nalgebra::ComplexField>::sin_cos(#a))
+                quote!(::wip_runtime::__private::sin_cos::<T>(#a))
             }
             Instr::Sum { terms, .. } => {
                 let mut e = TokenStream::new();
