@@ -52,13 +52,20 @@ fn horner(z: f64, c: &[f64]) -> f64 {
     c.iter().rev().fold(0.0, |acc, &ci| acc * z + ci)
 }
 
+/// Out of line, so that the hundreds of inlined call sites carry a call, not the platform's code.
+#[cold]
+#[inline(never)]
+fn platform_sin_cos(x: f64) -> (f64, f64) {
+    <f64 as nalgebra::ComplexField>::sin_cos(x)
+}
+
 /// `(sin x, cos x)`.
 #[inline(always)]
 pub fn sin_cos_f64(x: f64) -> (f64, f64) {
     let magnitude = f64::from_bits(x.to_bits() & !(1 << 63));
     // NaN fails the comparison too.
     if magnitude.is_nan() || magnitude > REDUCED_RANGE {
-        return <f64 as nalgebra::ComplexField>::sin_cos(x);
+        return platform_sin_cos(x);
     }
     let shifted = x * core::f64::consts::FRAC_2_PI + ROUNDER;
     let quadrant = shifted.to_bits() & 3;
