@@ -16,7 +16,7 @@ QUANTITIES = [
     ("C", "coriolis_matrix", "computeCoriolisMatrix", ["coriolis_matrix"]),
     ("G", "gravity", "computeGeneralizedGravity", ["gravity"]),
     ("cv", "coriolis_vector (C q̇)", "nonLinearEffects, g = 0", ["coriolis_vector"]),
-    ("fd", "forward_dynamics (M, C q̇ + G, sparse LᵀDL)", "aba", ["forward_dynamics"]),
+    ("fd", "forward_dynamics (articulated-body recursion, or M, C q̇ + G and a sparse LᵀDL)", "aba", ["forward_dynamics"]),
 ]
 LABELS = {"M": "M", "C": "C", "G": "G", "nle": "C q̇ + G", "cv": "C q̇", "fd": "q̈ (FD)"}
 
@@ -84,8 +84,9 @@ def table(check_path, time_path, counts_path, rounds, batches):
             )
     if ("wip", MODELS[0], "chol") in medians:
         print()
-        print("where our q̈ goes (ns, medians as above): generated M and C q̇ + G, then the generated")
-        print("sparse LᵀDL (forward_dynamics) or nalgebra's dense Cholesky")
+        print("where our q̈ goes (ns, medians as above): the generated M and C q̇ + G with nalgebra's")
+        print("dense Cholesky (q̈ dense), and the generated forward_dynamics (q̈ generated: the")
+        print("articulated-body recursion or a sparse LᵀDL, as planned)")
         print()
         print("| model | M | C q̇ + G | dense Cholesky solve | q̈ dense | q̈ generated | Pinocchio aba |")
         print("|---|---:|---:|---:|---:|---:|---:|")
