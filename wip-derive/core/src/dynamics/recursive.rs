@@ -570,7 +570,13 @@ pub(super) fn body_wrench(
 /// force that link `l`'s standard parameter `p` alone produces, `unit_inertias[l][p]` being the
 /// pseudo-inertia of that parameter at one (in the link's frame). The accelerations q̈ are the
 /// velocity atoms `n + j`. Every column is linear in the parameters by construction (Newton–Euler
-/// is linear in each body's inertia), and costs one body wrench and its way up to the base.
+/// is linear in each body's inertia).
+///
+/// The force a body's wrench `f` (in node k's frame) puts on an ancestor joint j is
+/// `s_jᵀ X_{j←k}ᵀ f = (X_{k←j} s_j)ᵀ f`: so instead of carrying each of a link's ten unit wrenches
+/// up to the base (ten 6-vector transforms per ancestor), each joint's axis is carried down once
+/// into every descendant's frame (one transform per ancestor pair, shared by the descendant's
+/// ten columns), and each column entry is one dot product with the unit wrench's few non-zeros.
 pub fn regressor_columns(
     sym: &mut Sym,
     model: &Model,
@@ -584,6 +590,19 @@ pub fn regressor_columns(
     let (nodes, anchors) = nodes(sym, model, kin, frame_arguments, &zero);
     let qdd: Vec<Poly> = (0..n).map(|j| sym.vel(n + j)).collect();
     let (twists, accelerations) = forward(sym, &nodes, gravity_vector, Some(&qdd));
+    // axes[k]: (j, X_{k←j} s_j) for every joint j from the root to k.
+    let mut axes: Vec<Vec<(usize, Spatial)>> = Vec::with_capacity(nodes.len());
+    for (k, node) in nodes.iter().enumerate() {
+        let mut here = Vec::new();
+        if let Some(p) = node.parent {
+            for (j, s) in &axes[p] {
+                let moved = motion_to_child(sym, &node.x, s);
+                here.push((*j, share6(sym, moved)));
+            }
+        }
+        here.push((k, along_axis(node, &Poly::one())));
+        axes.push(here);
+    }
     let mut columns = Vec::new();
     for (l, units) in unit_inertias.iter().enumerate() {
         for unit in units {
@@ -593,15 +612,18 @@ pub fn regressor_columns(
             };
             let moved = congruence(sym, &anchors[l].1, unit);
             let inertia = SpatialInertia::from_pseudo(sym, &moved);
-            let mut f = body_wrench(sym, &inertia, &twists[k], &accelerations[k]);
+            let f = body_wrench(sym, &inertia, &twists[k], &accelerations[k]);
             let mut joint_forces = vec![Poly::zero(); nodes.len()];
-            joint_forces[k] = project(&nodes[k], &f);
-            let mut j = k;
-            while let Some(p) = nodes[j].parent {
-                f = force_to_parent(sym, &nodes[j].x, &f);
-                f = share6(sym, f);
-                joint_forces[p] = project(&nodes[p], &f);
-                j = p;
+            for (j, s) in &axes[k] {
+                let mut tau = Poly::zero();
+                for (a, b) in s.iter().zip(&f) {
+                    if a.is_zero() || b.is_zero() {
+                        continue;
+                    }
+                    let t = sym.mul(a, b);
+                    tau = sym.add(&tau, &t);
+                }
+                joint_forces[*j] = tau;
             }
             columns.push(generalized(sym, &nodes, &joint_forces, n));
         }
