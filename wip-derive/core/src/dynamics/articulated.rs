@@ -2,7 +2,7 @@
 //! O(n) code for a tree of n joints, where the sparse `M = Lᵀ D L` costs Σ_k d_k² for depths d_k
 //! (n³/6 for a chain) on top of M and C q̇ + G themselves.
 //!
-//! Featherstone, *Rigid Body Dynamics Algorithms* (2008), §7.3 and Table 7.3, in node coordinates
+//! Featherstone, *Rigid Body Dynamics Algorithms* (2008), §7.3, in node coordinates
 //! (see [`super::recursive`] for the frames), with the base accelerating at `−g`:
 //!
 //! ```text
@@ -19,9 +19,11 @@
 //!
 //! The algorithm works in joint space. It applies when every joint is driven by exactly one
 //! coordinate with unit gradient (`a_k = q_j + const`) and every coordinate drives exactly one
-//! joint, so that joint forces are the generalized forces and joint accelerations are q̈; that is
-//! every serial or branched arm, the URDF models among them. Other models (the WIP's wheels turn
-//! by `x / r ± …`) keep the factorization of M.
+//! joint, so that joint forces are the generalized forces and joint accelerations are q̈: every
+//! serial or branched arm, the URDF models, and the spatial WIPs (their base is a chain of joints
+//! x, y, ψ, θ and the wheels turn on their own coordinates; the constraints act on top). The
+//! planar WIPs, whose wheel angle `x / r − θ` is two coordinates in one joint, keep the
+//! factorization of M.
 
 use super::recursive::{
     along_axis, body_wrench, cross, force_to_parent, motion_to_child, share6, Node, Spatial,
