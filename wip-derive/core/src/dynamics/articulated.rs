@@ -25,9 +25,10 @@
 //! planar WIPs, whose wheel angle `x / r − θ` is two coordinates in one joint, keep the
 //! factorization of M.
 
+use super::coriolis::motion_cross;
 use super::recursive::{
-    along_axis, body_wrench, cross, force_to_parent, motion_to_child, share6, Node, Spatial,
-    SpatialInertia,
+    along_axis, base_acceleration, body_wrench, cross, force_to_parent, motion_to_child, share6,
+    Node, Spatial, SpatialInertia,
 };
 use crate::model::ElementaryKind;
 use crate::sym::{Poly, Sym};
@@ -290,15 +291,7 @@ pub(super) fn forward_dynamics(
         let o = axis_index(node);
         v[o] = sym.add(&v[o], &qd);
         let v = share6(sym, v);
-        // v ×ₘ s q̇ = [ω × s_ω q̇; ω × s_v q̇ + v × s_ω q̇].
-        let w = cross(sym, &v[..3], &joint[..3]);
-        let wl = cross(sym, &v[..3], &joint[3..]);
-        let vl = cross(sym, &v[3..], &joint[..3]);
-        let mut c: Spatial = Default::default();
-        for i in 0..3 {
-            c[i] = w[i].clone();
-            c[3 + i] = sym.add(&wl[i], &vl[i]);
-        }
+        let c = motion_cross(sym, &v, &joint);
         bias.push(share6(sym, c));
         twists.push(v);
     }
@@ -351,14 +344,7 @@ pub(super) fn forward_dynamics(
         drive[k] = uk;
     }
     // Forward: accelerations.
-    let base: Spatial = [
-        Poly::zero(),
-        Poly::zero(),
-        Poly::zero(),
-        sym.neg(&gravity_vector[0]),
-        sym.neg(&gravity_vector[1]),
-        sym.neg(&gravity_vector[2]),
-    ];
+    let base = base_acceleration(sym, gravity_vector);
     let mut accelerations: Vec<Spatial> = Vec::with_capacity(nodes.len());
     let mut qdd = vec![Poly::zero(); n];
     for (k, node) in nodes.iter().enumerate() {

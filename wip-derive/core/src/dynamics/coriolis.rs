@@ -36,7 +36,7 @@ use crate::model::ElementaryKind;
 use crate::sym::{Poly, Rational, Sym};
 
 /// `v × w` for motion vectors `[ω; v]`: `[ω × w_ω; ω × w_v + v × w_ω]`.
-fn motion_cross(sym: &mut Sym, v: &Spatial, w: &Spatial) -> Spatial {
+pub(super) fn motion_cross(sym: &mut Sym, v: &Spatial, w: &Spatial) -> Spatial {
     let a = cross(sym, &v[..3], &w[..3]);
     let b = cross(sym, &v[..3], &w[3..]);
     let c = cross(sym, &v[3..], &w[..3]);

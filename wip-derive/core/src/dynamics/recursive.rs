@@ -478,6 +478,19 @@ pub(super) fn generalized(
     q
 }
 
+/// The base's spatial acceleration `[0; −g]`: accelerating the base against gravity puts gravity
+/// into every body's acceleration.
+pub(super) fn base_acceleration(sym: &mut Sym, gravity_vector: &[Poly; 3]) -> Spatial {
+    [
+        Poly::zero(),
+        Poly::zero(),
+        Poly::zero(),
+        sym.neg(&gravity_vector[0]),
+        sym.neg(&gravity_vector[1]),
+        sym.neg(&gravity_vector[2]),
+    ]
+}
+
 /// Newton–Euler's forward pass: every node's twist and acceleration. The base accelerates at
 /// −g, which puts gravity into every acceleration (and so into the wrenches). `qdd` holds the
 /// accelerations q̈ (as symbols), or `None` for q̈ = 0.
@@ -487,14 +500,7 @@ pub(super) fn forward(
     gravity_vector: &[Poly; 3],
     qdd: Option<&[Poly]>,
 ) -> (Vec<Spatial>, Vec<Spatial>) {
-    let base_acceleration: Spatial = [
-        Poly::zero(),
-        Poly::zero(),
-        Poly::zero(),
-        sym.neg(&gravity_vector[0]),
-        sym.neg(&gravity_vector[1]),
-        sym.neg(&gravity_vector[2]),
-    ];
+    let base_acceleration = base_acceleration(sym, gravity_vector);
     let mut twists: Vec<Spatial> = Vec::with_capacity(nodes.len());
     let mut accelerations: Vec<Spatial> = Vec::with_capacity(nodes.len());
     for node in nodes {
