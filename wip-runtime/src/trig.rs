@@ -1,10 +1,11 @@
 //! `sin` and `cos` of one angle in one inlined call, for the generated code's `f64` path.
 //!
-//! Every generated function starts with the sines and cosines of its joint angles, and with the
-//! platform's `sin` and `cos` (two calls, each with its own argument reduction) they were a fifth
-//! to a half of a call: 29 angles of the 30-link chain cost about 1.4 µs at 50 ns a pair on the
-//! test machine, more than its whole G. Here the reduction is shared and the two polynomials are
-//! straight-line code the compiler interleaves with the caller's.
+//! Every generated function starts with the sines and cosines of its joint angles. Through
+//! `f64::sin_cos` they are an out-of-line call each (LLVM fuses the pair into glibc's `sincos`),
+//! 38–54 ns a pair on the test machine in a loop of their own; here the reduction is shared and
+//! the two polynomials are straight-line code the compiler interleaves with the caller's, 22–28 ns
+//! in the same loop. In the generated functions the gain measured about a tenth (see the README's
+//! comparison with Pinocchio).
 //!
 //! Method (Cody and Waite, *Software Manual for the Elementary Functions*, 1980, ch. 8): with
 //! `k` the integer nearest `x · 2/π`, `r = x − k π/2` lies in `[−π/4, π/4]`, computed as
