@@ -165,6 +165,20 @@ fn worst(pairs: impl IntoIterator<Item = (f64, f64)>) -> (f64, f64) {
     })
 }
 
+/// Random parameters, coordinates and `rates` velocity atoms (q̇, then q̈ or τ where a test reads
+/// them as atoms n + j). Positive parameters keep masses and radii away from zero (divisions by r).
+fn random_point(
+    rng: &mut Rng,
+    params: usize,
+    n: usize,
+    rates: usize,
+) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let params = (0..params).map(|_| rng.uniform(0.2, 2.0)).collect();
+    let q = (0..n).map(|_| rng.uniform(-3.0, 3.0)).collect();
+    let rates = (0..rates).map(|_| rng.uniform(-2.0, 2.0)).collect();
+    (params, q, rates)
+}
+
 fn recursive_forms_equal_the_lagrangian_ones(
     name: &str,
     d: &Derived,
@@ -173,10 +187,7 @@ fn recursive_forms_equal_the_lagrangian_ones(
 ) {
     let (n, lag) = (d.n, d.lagrangian.as_ref().expect("compared only with a closed form"));
     for _ in 0..3 {
-        // Positive values keep masses and radii away from zero (divisions by r).
-        let params: Vec<f64> = (0..params).map(|_| rng.uniform(0.2, 2.0)).collect();
-        let q: Vec<f64> = (0..n).map(|_| rng.uniform(-3.0, 3.0)).collect();
-        let qd: Vec<f64> = (0..n).map(|_| rng.uniform(-2.0, 2.0)).collect();
+        let (params, q, qd) = random_point(rng, params, n, n);
         let env = Env { params: &params, q: &q, qd: &qd };
         let value = |p| d.sym.eval(p, &env);
         let (w, scale) =
@@ -219,10 +230,8 @@ fn regressor_is_the_inverse_dynamics(name: &str, d: &Derived, params: usize, rng
     let r = d.regressor.as_ref().expect("a regressor");
     let columns = r.recursive.as_ref().expect("Newton–Euler columns");
     for _ in 0..3 {
-        let params: Vec<f64> = (0..params).map(|_| rng.uniform(0.2, 2.0)).collect();
-        let q: Vec<f64> = (0..n).map(|_| rng.uniform(-3.0, 3.0)).collect();
         // q̇ then q̈: the regressor reads q̈ as the velocity atoms n + j.
-        let rates: Vec<f64> = (0..2 * n).map(|_| rng.uniform(-2.0, 2.0)).collect();
+        let (params, q, rates) = random_point(rng, params, n, 2 * n);
         let env = Env { params: &params, q: &q, qd: &rates };
         let value = |p| d.sym.eval(p, &env);
         let standard: Vec<f64> = r.standard.iter().map(value).collect();
@@ -247,10 +256,8 @@ fn articulated_body_inverts_the_dynamics(name: &str, d: &Derived, params: usize,
     let n = d.n;
     let qdd = d.recursive.forward_dynamics.as_ref().expect("articulated-body forward dynamics");
     for _ in 0..3 {
-        let params: Vec<f64> = (0..params).map(|_| rng.uniform(0.2, 2.0)).collect();
-        let q: Vec<f64> = (0..n).map(|_| rng.uniform(-3.0, 3.0)).collect();
         // q̇ then τ: the recursion reads τ as the velocity atoms n + j.
-        let rates: Vec<f64> = (0..2 * n).map(|_| rng.uniform(-2.0, 2.0)).collect();
+        let (params, q, rates) = random_point(rng, params, n, 2 * n);
         let env = Env { params: &params, q: &q, qd: &rates };
         let value = |p| d.sym.eval(p, &env);
         let acc: Vec<f64> = qdd.iter().map(value).collect();
