@@ -49,8 +49,16 @@ const COS: [f64; 7] = [
     1.0 / 20_922_789_888_000.0,
 ];
 
-fn horner(z: f64, c: &[f64]) -> f64 {
-    c.iter().rev().fold(0.0, |acc, &ci| acc * z + ci)
+/// `c[0] + z (c[1] + z (c[2] + …))`, written out and always inlined. In a generated function of
+/// thousands of operations LLVM's inliner declines calls it may decline (a slice fold here was
+/// 11 % of the comparison's whole run, out of line), and an out-of-line call there costs more
+/// than the polynomial: every floating-point register is caller-saved, so all the caller's live
+/// values are spilled around it.
+macro_rules! horner {
+    ($z:expr, $c:expr; $i:literal) => { $c[$i] };
+    ($z:expr, $c:expr; $i:literal, $($rest:literal),+) => {
+        $c[$i] + $z * horner!($z, $c; $($rest),+)
+    };
 }
 
 /// Out of line, so that the hundreds of inlined call sites carry a call, not the platform's code.
@@ -73,8 +81,8 @@ pub fn sin_cos_f64(x: f64) -> (f64, f64) {
     let k = shifted - ROUNDER;
     let r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3;
     let z = r * r;
-    let s = r + r * z * horner(z, &SIN);
-    let c = 1.0 - 0.5 * z + z * z * horner(z, &COS);
+    let s = r + r * z * horner!(z, SIN; 0, 1, 2, 3, 4, 5, 6, 7);
+    let c = 1.0 - 0.5 * z + z * z * horner!(z, COS; 0, 1, 2, 3, 4, 5, 6);
     // Quadrant 1: (cos r, −sin r); 2: (−sin r, −cos r); 3: (−cos r, sin r).
     let (a, b) = if quadrant & 1 == 0 { (s, c) } else { (c, s) };
     let sin = f64::from_bits(a.to_bits() ^ ((quadrant & 2) << 62));
