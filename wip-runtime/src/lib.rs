@@ -55,9 +55,54 @@ pub mod __private {
 
     pub use crate::trig::sin_cos;
 
+    /// `a · b + c`, fused into one instruction with one rounding for `f64` where the target has
+    /// FMA (`-C target-cpu=native` on any x86-64 since Haswell, or `x86-64-v3`); elsewhere, and
+    /// for every other scalar, `a * b + c`, bit for bit what the generated code computed
+    /// before it called this. The type test is resolved at compile time. (A plain `f64::mul_add`
+    /// would be a call into libm's software `fma` on a target without the instruction.)
+    #[inline(always)]
+    pub fn mul_add<T: crate::Scalar>(a: T, b: T, c: T) -> T {
+        #[cfg(target_feature = "fma")]
+        {
+            use core::any::Any;
+            let (x, y, z) = (&a as &dyn Any, &b as &dyn Any, &c as &dyn Any);
+            if let (Some(&x), Some(&y), Some(&z)) =
+                (x.downcast_ref::<f64>(), y.downcast_ref::<f64>(), z.downcast_ref::<f64>())
+            {
+                let r = x.mul_add(y, z);
+                if let Some(&r) = (&r as &dyn Any).downcast_ref::<T>() {
+                    return r;
+                }
+            }
+        }
+        a * b + c
+    }
+
     /// A literal converted to the scalar type; the compiler folds it for `f64` and `f32`.
     #[inline(always)]
     pub fn lit<T: crate::Scalar>(x: f64) -> T {
         nalgebra::convert::<f64, T>(x)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::__private::mul_add;
+
+    /// (1 + 2⁻³⁰)(1 − 2⁻³⁰) − 1 = −2⁻⁶⁰ exactly; rounding the product first gives 1 − 1 = 0. So the
+    /// fused path, and only it, returns −2⁻⁶⁰.
+    #[test]
+    fn mul_add_fuses_exactly_where_the_target_has_fma() {
+        let e = 2f64.powi(-30);
+        let fused = mul_add(1.0 + e, 1.0 - e, -1.0);
+        if cfg!(target_feature = "fma") {
+            assert_eq!(fused, -2f64.powi(-60));
+        } else {
+            assert_eq!(fused, 0.0);
+        }
+        // Other scalars always take `a * b + c`.
+        let e32 = 2f32.powi(-12);
+        assert_eq!(mul_add(1.0 + e32, 1.0 - e32, -1.0f32), (1.0 + e32) * (1.0 - e32) - 1.0);
+        assert_eq!(mul_add(3.0, -2.0, 0.5), -5.5);
     }
 }

@@ -111,21 +111,40 @@ impl Render<'_> {
                 quote!(::wip_runtime::__private::sin_cos::<T>(#a))
             }
             Instr::Sum { terms, .. } => {
-                let mut e = TokenStream::new();
-                // Put a positive term first so the sum reads naturally.
+                // A positive term first, so the sum reads naturally; after it, each product is
+                // added by `mul_add` (one fused instruction where the target has FMA, the same
+                // `acc + c * f` as before otherwise), each bare value by `+` or `-`, left to
+                // right as before.
                 let first = terms.iter().position(|t| !t.negative).unwrap_or(0);
                 let order = std::iter::once(first).chain((0..terms.len()).filter(|&k| k != first));
+                let mut acc = TokenStream::new();
                 for (n, k) in order.enumerate() {
                     let t = &terms[k];
-                    let x = self.term(t);
-                    e.extend(match (n, t.negative) {
-                        (0, false) => quote!(#x),
-                        (0, true) => quote!(-#x),
-                        (_, false) => quote!(+ #x),
-                        (_, true) => quote!(- #x),
-                    });
+                    acc = match (n, t.negative, t.coeff, t.factor) {
+                        (0, negative, ..) => {
+                            let x = self.term(t);
+                            if negative {
+                                quote!(-#x)
+                            } else {
+                                x
+                            }
+                        }
+                        (_, negative, Some(c), Some(f)) => {
+                            let (c, f) = (self.operand(c), self.operand(f));
+                            let c = if negative { quote!(-#c) } else { c };
+                            quote!(::wip_runtime::__private::mul_add(#c, #f, #acc))
+                        }
+                        (_, false, ..) => {
+                            let x = self.term(t);
+                            quote!(#acc + #x)
+                        }
+                        (_, true, ..) => {
+                            let x = self.term(t);
+                            quote!(#acc - #x)
+                        }
+                    };
                 }
-                e
+                acc
             }
         }
     }
