@@ -5,6 +5,10 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 #![warn(missing_docs)]
 
+// The constrained models' position constraints return dynamically sized matrices.
+#[cfg(not(feature = "std"))]
+extern crate alloc;
+
 mod constrained;
 pub mod control;
 mod error;
@@ -56,21 +60,18 @@ pub mod __private {
     pub use crate::trig::sin_cos;
 
     /// `a · b + c`, fused into one instruction with one rounding for `f64` where the target has
-    /// FMA (`-C target-cpu=native` on any x86-64 since Haswell, or `x86-64-v3`); elsewhere, and
+    /// FMA (`-C target-cpu=native` on any x86-64 since Haswell, or `x86-64-v3`) and `std`; elsewhere, and
     /// for every other scalar, `a * b + c`, bit for bit what the generated code computed
     /// before it called this. The type test is resolved at compile time. (A plain `f64::mul_add`
     /// would be a call into libm's software `fma` on a target without the instruction.)
     #[inline(always)]
     pub fn mul_add<T: crate::Scalar>(a: T, b: T, c: T) -> T {
-        #[cfg(target_feature = "fma")]
+        // `f64::mul_add` is `std`'s; without `std` the generated code stays unfused.
+        #[cfg(all(target_feature = "fma", feature = "std"))]
         {
-            use core::any::Any;
-            let (x, y, z) = (&a as &dyn Any, &b as &dyn Any, &c as &dyn Any);
-            if let (Some(&x), Some(&y), Some(&z)) =
-                (x.downcast_ref::<f64>(), y.downcast_ref::<f64>(), z.downcast_ref::<f64>())
-            {
-                let r = x.mul_add(y, z);
-                if let Some(&r) = (&r as &dyn Any).downcast_ref::<T>() {
+            use crate::trig::{as_f64, from_f64, madd};
+            if let (Some(x), Some(y), Some(z)) = (as_f64(&a), as_f64(&b), as_f64(&c)) {
+                if let Some(r) = from_f64::<T>(madd(x, y, z)) {
                     return r;
                 }
             }
@@ -95,7 +96,7 @@ mod tests {
     fn mul_add_fuses_exactly_where_the_target_has_fma() {
         let e = 2f64.powi(-30);
         let fused = mul_add(1.0 + e, 1.0 - e, -1.0);
-        if cfg!(target_feature = "fma") {
+        if cfg!(all(target_feature = "fma", feature = "std")) {
             assert_eq!(fused, -2f64.powi(-60));
         } else {
             assert_eq!(fused, 0.0);

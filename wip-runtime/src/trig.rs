@@ -14,7 +14,9 @@
 //! that interval the Taylor series, to r¹⁷ for the sine and r¹⁶ for the cosine, is within 1e-19
 //! and 2e-18 of the functions (the first omitted terms at π/4), below a tenth of an ulp, so the
 //! result is off by the rounding of the final sums, about an ulp; the quadrant `k mod 4` swaps
-//! and negates. Outside `|x| ≤ 1e5` (a wheel after 10 km at 10 cm radius), and for NaN and
+//! and negates. The polynomials are evaluated by Estrin's scheme, with fused multiply-adds where
+//! the target has them: in an interleaved A/B of the Pinocchio comparison binaries (12 rounds,
+//! `-C target-cpu=native`) G took 0.77–0.88 of the time it took with Horner's rule. Outside `|x| ≤ 1e5` (a wheel after 10 km at 10 cm radius), and for NaN and
 //! infinities, the platform's functions take over.
 
 /// The parts of π/2 (see the module docs): `0x1.921fb544p0`, `0x1.0b4611a6p-34` and the rest.
@@ -49,16 +51,41 @@ const COS: [f64; 7] = [
     1.0 / 20_922_789_888_000.0,
 ];
 
-/// `c[0] + z (c[1] + z (c[2] + …))`, written out and always inlined. In a generated function of
-/// thousands of operations LLVM's inliner declines calls it may decline (a slice fold here was
-/// 11 % of the comparison's whole run, out of line), and an out-of-line call there costs more
-/// than the polynomial: every floating-point register is caller-saved, so all the caller's live
-/// values are spilled around it.
-macro_rules! horner {
-    ($z:expr, $c:expr; $i:literal) => { $c[$i] };
-    ($z:expr, $c:expr; $i:literal, $($rest:literal),+) => {
-        $c[$i] + $z * horner!($z, $c; $($rest),+)
-    };
+/// `a · b + c`: fused, with one rounding, where the target has FMA (and `std`, whose
+/// `f64::mul_add` it is; without the instruction that would be a call into a software `fma`);
+/// `a * b + c` otherwise. The one definition of the fused path, for [`sin_cos_f64`] and
+/// [`crate::__private::mul_add`].
+#[inline(always)]
+pub(crate) fn madd(a: f64, b: f64, c: f64) -> f64 {
+    #[cfg(all(target_feature = "fma", feature = "std"))]
+    {
+        a.mul_add(b, c)
+    }
+    #[cfg(not(all(target_feature = "fma", feature = "std")))]
+    {
+        a * b + c
+    }
+}
+
+/// `Σ c_i zⁱ` for eight coefficients by Estrin's scheme: pairs `c_2k + c_2k+1 z`, combined with
+/// `z²` and then `z⁴`, five dependent steps where Horner's rule takes eight multiply-adds in a
+/// row. In a generated function every joint's sine waits on this, so its latency, not its
+/// operation count, is what a short function pays. Written out and always inlined: a slice fold
+/// here stayed out of line in the large generated functions (11 % of the Pinocchio comparison's
+/// whole run) and every call spilled the caller's live registers, all of them caller-saved.
+#[inline(always)]
+fn estrin8(z: f64, z2: f64, z4: f64, c: &[f64; 8]) -> f64 {
+    let low = madd(madd(c[3], z, c[2]), z2, madd(c[1], z, c[0]));
+    let high = madd(madd(c[7], z, c[6]), z2, madd(c[5], z, c[4]));
+    madd(high, z4, low)
+}
+
+/// The same for seven coefficients.
+#[inline(always)]
+fn estrin7(z: f64, z2: f64, z4: f64, c: &[f64; 7]) -> f64 {
+    let low = madd(madd(c[3], z, c[2]), z2, madd(c[1], z, c[0]));
+    let high = madd(c[6], z2, madd(c[5], z, c[4]));
+    madd(high, z4, low)
 }
 
 /// Out of line, so that the hundreds of inlined call sites carry a call, not the platform's code.
@@ -81,8 +108,9 @@ pub fn sin_cos_f64(x: f64) -> (f64, f64) {
     let k = shifted - ROUNDER;
     let r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3;
     let z = r * r;
-    let s = r + r * z * horner!(z, SIN; 0, 1, 2, 3, 4, 5, 6, 7);
-    let c = 1.0 - 0.5 * z + z * z * horner!(z, COS; 0, 1, 2, 3, 4, 5, 6);
+    let (z2, z4) = (z * z, (z * z) * (z * z));
+    let s = madd(r * z, estrin8(z, z2, z4, &SIN), r);
+    let c = madd(z2, estrin7(z, z2, z4, &COS), madd(-0.5, z, 1.0));
     // Quadrant 1: (cos r, −sin r); 2: (−sin r, −cos r); 3: (−cos r, sin r).
     let (a, b) = if quadrant & 1 == 0 { (s, c) } else { (c, s) };
     let sin = f64::from_bits(a.to_bits() ^ ((quadrant & 2) << 62));
@@ -94,16 +122,27 @@ pub fn sin_cos_f64(x: f64) -> (f64, f64) {
 /// dual numbers). The type test is resolved at compile time.
 #[inline(always)]
 pub fn sin_cos<T: crate::Scalar>(x: T) -> (T, T) {
-    use core::any::Any;
-    if let Some(&v) = (&x as &dyn Any).downcast_ref::<f64>() {
+    if let Some(v) = as_f64(&x) {
         let (s, c) = sin_cos_f64(v);
-        if let (Some(&s), Some(&c)) =
-            ((&s as &dyn Any).downcast_ref::<T>(), (&c as &dyn Any).downcast_ref::<T>())
-        {
+        if let (Some(s), Some(c)) = (from_f64::<T>(s), from_f64::<T>(c)) {
             return (s, c);
         }
     }
     <T as nalgebra::ComplexField>::sin_cos(x)
+}
+
+/// `x` itself if `T` is `f64`: the type test is resolved at compile time, so the `f64` paths of
+/// [`sin_cos`] and [`crate::__private::mul_add`] cost nothing for other scalars and the test
+/// nothing for `f64`.
+#[inline(always)]
+pub(crate) fn as_f64<T: 'static + Copy>(x: &T) -> Option<f64> {
+    (x as &dyn core::any::Any).downcast_ref::<f64>().copied()
+}
+
+/// `x` as a `T` if `T` is `f64` (see [`as_f64`]).
+#[inline(always)]
+pub(crate) fn from_f64<T: 'static + Copy>(x: f64) -> Option<T> {
+    (&x as &dyn core::any::Any).downcast_ref::<T>().copied()
 }
 
 #[cfg(all(test, feature = "std"))]
