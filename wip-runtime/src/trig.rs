@@ -96,7 +96,12 @@ fn platform_sin_cos(x: f64) -> (f64, f64) {
 }
 
 /// `(sin x, cos x)`.
-#[inline(always)]
+///
+/// Inlined only in builds without debug assertions (release): its 45 operations at each of the
+/// thousands of call sites in a test build at opt-level 1 cost a clean `cargo test` about a
+/// minute of compiling `wip-models` (165 s against 104 s), for tests that run in seconds.
+#[cfg_attr(not(debug_assertions), inline(always))]
+#[cfg_attr(debug_assertions, inline(never))]
 pub fn sin_cos_f64(x: f64) -> (f64, f64) {
     let magnitude = f64::from_bits(x.to_bits() & !(1 << 63));
     // NaN fails the comparison too.

@@ -25,7 +25,12 @@ use crate::error::Error;
 /// The implicit equations are solved by fixed-point iteration from an explicit Euler
 /// predictor, which contracts when `h` is small compared with the system's fastest time scale
 /// (`h ‖∂f/∂y‖ < 2`); iteration stops when the update is below `tolerance · (1 + |y_i|)` in
-/// every component, or fails with [`Error::NoConvergence`] after `max_iterations`.
+/// every component, or fails with [`Error::NoConvergence`] after `max_iterations`. It also stops
+/// when the update no longer shrinks while it is below [`STAGNATION`] times the tolerance: the
+/// iterates have reached the rounding floor of the map (Hairer, Lubich & Wanner, §VIII.6.1:
+/// iterate until the increment vanishes or stops decreasing), which can lie above the tolerance.
+/// A two-link arm that has spun to 300 rad shows it: one ulp of that angle (5.7e-14) flips the
+/// iterates between two neighbours 1.2e-14 apart for ever, at a tolerance of 1e-14.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ImplicitMidpoint {
     /// Step size `h`, s.
@@ -43,6 +48,11 @@ impl ImplicitMidpoint {
         Self { step, tolerance: 1e-14, max_iterations: 100, stats: IntegratorStats::default() }
     }
 }
+
+/// How far above the tolerance an update that stopped shrinking is still accepted as the
+/// rounding floor (see [`ImplicitMidpoint`]): 1e-10 relative at the default tolerance, where one
+/// ulp of an angle of 1e5 rad is 1.5e-11.
+pub const STAGNATION: f64 = 1.0e4;
 
 /// `max_i |a_i − b_i| / (1 + |b_i|)`.
 fn relative_change<const N: usize>(a: &SVector<f64, N>, b: &SVector<f64, N>) -> f64 {
@@ -71,6 +81,7 @@ where
         let mut q1 = *q + *v * h;
         let mut p1 = p0 + system.momentum_rate(t, q, v)? * h;
         self.stats.evaluations += 1;
+        let mut previous = f64::INFINITY;
         for iteration in 1..=self.max_iterations {
             let q_mid = (*q + q1) * 0.5;
             let v_mid = system.velocity(&q_mid, &((p0 + p1) * 0.5))?;
@@ -80,7 +91,9 @@ where
             let change = relative_change(&q_next, &q1).max(relative_change(&p_next, &p1));
             q1 = q_next;
             p1 = p_next;
-            if change <= self.tolerance {
+            let floor = change >= previous && change <= STAGNATION * self.tolerance;
+            previous = change;
+            if change <= self.tolerance || floor {
                 let v1 = system.velocity(&q1, &p1)?;
                 *q = q1;
                 *v = v1;
@@ -98,5 +111,74 @@ where
 
     fn stats(&self) -> IntegratorStats {
         self.stats
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use core::cell::Cell;
+
+    use super::*;
+    use crate::simulate::OdeSystem;
+
+    /// A unit oscillator, `H = (p² + q²)/2`, whose force is off by `±noise`, alternating from
+    /// one evaluation to the next: a map with a rounding floor of about `h · noise`.
+    struct NoisyOscillator {
+        noise: f64,
+        calls: Cell<u64>,
+    }
+
+    impl OdeSystem<1, 1> for NoisyOscillator {
+        fn derivatives(
+            &self,
+            t: f64,
+            q: &SVector<f64, 1>,
+            v: &SVector<f64, 1>,
+        ) -> Result<(SVector<f64, 1>, SVector<f64, 1>), Error> {
+            Ok((*v, self.momentum_rate(t, q, v)?))
+        }
+    }
+
+    impl CanonicalSystem<1> for NoisyOscillator {
+        fn momentum(&self, _: &SVector<f64, 1>, v: &SVector<f64, 1>) -> SVector<f64, 1> {
+            *v
+        }
+        fn velocity(
+            &self,
+            _: &SVector<f64, 1>,
+            p: &SVector<f64, 1>,
+        ) -> Result<SVector<f64, 1>, Error> {
+            Ok(*p)
+        }
+        fn momentum_rate(
+            &self,
+            _: f64,
+            q: &SVector<f64, 1>,
+            _: &SVector<f64, 1>,
+        ) -> Result<SVector<f64, 1>, Error> {
+            let k = self.calls.get();
+            self.calls.set(k + 1);
+            let sign = if k.is_multiple_of(2) { 1.0 } else { -1.0 };
+            Ok(-*q + SVector::from([sign * self.noise]))
+        }
+    }
+
+    fn one_step(noise: f64) -> Result<f64, Error> {
+        let system = NoisyOscillator { noise, calls: Cell::new(0) };
+        let (mut q, mut v) = (SVector::from([1.0]), SVector::from([0.0]));
+        ImplicitMidpoint::new(0.1).step(&system, 0.0, &mut q, &mut v, 1.0)
+    }
+
+    /// Noise of 1e-12 at h = 0.1 keeps the iterates 2e-13 apart, above the tolerance of 1e-14 but
+    /// at the floor: the step is taken. Noise of 1e-7 (updates of 2e-8, past the 1e-10 that
+    /// stagnation accepts) is not a floor, and the step fails as before.
+    #[test]
+    fn a_step_stops_at_the_rounding_floor_and_not_above_it() {
+        assert_eq!(one_step(0.0).unwrap(), 0.1);
+        assert_eq!(one_step(1e-12).unwrap(), 0.1);
+        assert!(matches!(
+            one_step(1e-7),
+            Err(Error::NoConvergence { what: "implicit midpoint", iterations: 100 })
+        ));
     }
 }
