@@ -60,10 +60,11 @@ pub mod __private {
     pub use crate::trig::sin_cos;
 
     /// `a · b + c`, fused into one instruction with one rounding for `f64` where the target has
-    /// FMA (`-C target-cpu=native` on any x86-64 since Haswell, or `x86-64-v3`) and `std`; elsewhere, and
-    /// for every other scalar, `a * b + c`, bit for bit what the generated code computed
-    /// before it called this. The type test is resolved at compile time. (A plain `f64::mul_add`
-    /// would be a call into libm's software `fma` on a target without the instruction.)
+    /// FMA (`-C target-cpu=native` on any x86-64 since Haswell, or `x86-64-v3`) and `std`;
+    /// elsewhere, and for every other scalar, `a * b + c`, bit for bit what the generated code
+    /// computed before it called this. The type test is resolved at compile time. (A plain
+    /// `f64::mul_add` would be a call into libm's software `fma` on a target without the
+    /// instruction.)
     #[inline(always)]
     pub fn mul_add<T: crate::Scalar>(a: T, b: T, c: T) -> T {
         // `f64::mul_add` is `std`'s; without `std` the generated code stays unfused.

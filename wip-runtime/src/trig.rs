@@ -4,8 +4,9 @@
 //! `f64::sin_cos` they are an out-of-line call each (LLVM fuses the pair into glibc's `sincos`),
 //! 38–54 ns a pair on the test machine in a loop of their own; here the reduction is shared and
 //! the two polynomials are straight-line code the compiler interleaves with the caller's, 22–28 ns
-//! in the same loop. In the generated functions the gain measured about a tenth (see the README's
-//! comparison with Pinocchio).
+//! in the same loop. In the generated functions the first version gained only about a tenth,
+//! because its polynomials stayed out-of-line calls there (see [`estrin8`]); written out, G took
+//! 0.42–0.78 of the time (the README's comparison with Pinocchio).
 //!
 //! Method (Cody and Waite, *Software Manual for the Elementary Functions*, 1980, ch. 8): with
 //! `k` the integer nearest `x · 2/π`, `r = x − k π/2` lies in `[−π/4, π/4]`, computed as
@@ -16,8 +17,9 @@
 //! result is off by the rounding of the final sums, about an ulp; the quadrant `k mod 4` swaps
 //! and negates. The polynomials are evaluated by Estrin's scheme, with fused multiply-adds where
 //! the target has them: in an interleaved A/B of the Pinocchio comparison binaries (12 rounds,
-//! `-C target-cpu=native`) G took 0.77–0.88 of the time it took with Horner's rule. Outside `|x| ≤ 1e5` (a wheel after 10 km at 10 cm radius), and for NaN and
-//! infinities, the platform's functions take over.
+//! `-C target-cpu=native`) G took 0.77–0.88 of the time it took with Horner's rule. Outside
+//! `|x| ≤ 1e5` (a wheel after 10 km at 10 cm radius), and for NaN and infinities, the platform's
+//! functions take over.
 
 /// The parts of π/2 (see the module docs): `0x1.921fb544p0`, `0x1.0b4611a6p-34` and the rest.
 const PIO2_1: f64 = 1.570_796_326_734_125_6;
@@ -99,7 +101,8 @@ fn platform_sin_cos(x: f64) -> (f64, f64) {
 ///
 /// Inlined only in builds without debug assertions (release): its 45 operations at each of the
 /// thousands of call sites in a test build at opt-level 1 cost a clean `cargo test` about a
-/// minute of compiling `wip-models` (165 s against 104 s), for tests that run in seconds.
+/// minute of compiling `wip-models` (its test build took 165 s inlined, 118 s out of line), for
+/// tests that run in seconds.
 #[cfg_attr(not(debug_assertions), inline(always))]
 #[cfg_attr(debug_assertions, inline(never))]
 pub fn sin_cos_f64(x: f64) -> (f64, f64) {
