@@ -26,7 +26,7 @@ use crate::error::Error;
 /// predictor, which contracts when `h` is small compared with the system's fastest time scale
 /// (`h ‖∂f/∂y‖ < 2`); iteration stops when the update is below `tolerance · (1 + |y_i|)` in
 /// every component, or fails with [`Error::NoConvergence`] after `max_iterations`. It also stops
-/// when the update no longer shrinks while it is below [`STAGNATION`] times the tolerance: the
+/// when the update no longer shrinks while it is below `STAGNATION` (1e4) times the tolerance: the
 /// iterates have reached the rounding floor of the map (Hairer, Lubich & Wanner, §VIII.6.1:
 /// iterate until the increment vanishes or stops decreasing), which can lie above the tolerance.
 /// A two-link arm that has spun to 300 rad shows it: one ulp of that angle (5.7e-14) flips the
