@@ -102,9 +102,10 @@ mod tests {
         } else {
             assert_eq!(fused, 0.0);
         }
-        // Other scalars always take `a * b + c`.
-        let e32 = 2f32.powi(-12);
-        assert_eq!(mul_add(1.0 + e32, 1.0 - e32, -1.0f32), (1.0 + e32) * (1.0 - e32) - 1.0);
+        // Other scalars always take `a * b + c`: (1 + 2⁻¹³)(1 − 2⁻¹³) = 1 − 2⁻²⁶ rounds to 1 in
+        // f32, so unfused it is 0 (fused it would be −2⁻²⁶).
+        let e32 = 2f32.powi(-13);
+        assert_eq!(mul_add(1.0 + e32, 1.0 - e32, -1.0f32), 0.0);
         assert_eq!(mul_add(3.0, -2.0, 0.5), -5.5);
     }
 }

@@ -70,8 +70,8 @@ pub(crate) fn madd(a: f64, b: f64, c: f64) -> f64 {
 }
 
 /// `Σ c_i zⁱ` for eight coefficients by Estrin's scheme: pairs `c_2k + c_2k+1 z`, combined with
-/// `z²` and then `z⁴`, five dependent steps where Horner's rule takes eight multiply-adds in a
-/// row. In a generated function every joint's sine waits on this, so its latency, not its
+/// `z²` and then `z⁴` (computed alongside), three dependent multiply-adds where Horner's rule
+/// takes seven in a row. In a generated function every joint's sine waits on this, so its latency, not its
 /// operation count, is what a short function pays. Written out and always inlined: a slice fold
 /// here stayed out of line in the large generated functions (11 % of the Pinocchio comparison's
 /// whole run) and every call spilled the caller's live registers, all of them caller-saved.
@@ -126,7 +126,7 @@ pub fn sin_cos_f64(x: f64) -> (f64, f64) {
     (sin, cos)
 }
 
-/// `(sin x, cos x)` for any scalar: [`sin_cos_f64`] for `f64`, the scalar's own otherwise (f32,
+/// `(sin x, cos x)` for any scalar: `sin_cos_f64` for `f64`, the scalar's own otherwise (f32,
 /// dual numbers). The type test is resolved at compile time.
 #[inline(always)]
 pub fn sin_cos<T: crate::Scalar>(x: T) -> (T, T) {
