@@ -45,7 +45,7 @@ use program::{u, Render};
 
 /// Emits the whole impl for a checked and derived model, from its plan.
 pub fn emit(model: &Model, d: &Derived, plan: &Plan) -> TokenStream {
-    let r = Render { model };
+    let r = Render::new(model);
     let n = d.n;
     let nn = u(n);
     let name = &model.ident;
@@ -131,7 +131,7 @@ pub fn emit(model: &Model, d: &Derived, plan: &Plan) -> TokenStream {
         }
     });
 
-    quote_spanned! {span=>
+    let impls = quote_spanned! {span=>
         #[allow(unused_variables, unused_parens, clippy::all)]
         const _: () = {
             #(#sources)*
@@ -253,6 +253,24 @@ pub fn emit(model: &Model, d: &Derived, plan: &Plan) -> TokenStream {
             #parameters_impl
             #regressor_impl
         };
+    };
+    let segments = r.segments.take();
+    if segments.is_empty() {
+        return impls;
+    }
+    let module = r.segment_module();
+    quote! {
+        #impls
+        // The segments of the long programs, each in a module of its own at module level: rustc
+        // places a generic function's instances in the codegen unit of the module that defines
+        // it (modules nested in a function or a `const _` block do not count), so these spread
+        // over the crate's codegen units and LLVM compiles them in parallel. Nested in the
+        // functions that call them, all of a model went into one unit.
+        #[doc(hidden)]
+        #[allow(non_snake_case, unused_variables, unused_parens, clippy::all)]
+        mod #module {
+            #(#segments)*
+        }
     }
 }
 
@@ -409,15 +427,18 @@ fn composition(d: &Derived, c: &Composition) -> TokenStream {
                             - #regressor(__wip_k, __wip_q, &__wip_minus, &__wip_zero))
                             * ::wip_runtime::__private::lit::<T>(0.25)
                 },
+                // A loop over a table of the columns, not one statement per column: spelled
+                // out, a 30-link chain's 290 column copies made LLVM's SROA split the two
+                // matrices into their 17 400 entries, 150 s of a 200 s release build.
                 Composition::BaseColumns(reps) => {
-                    let picks = reps.iter().enumerate().map(|(i, &p)| {
-                        let (i, p) = (u(i), u(p));
-                        quote!(__wip_out.set_column(#i, &__wip_y.column(#p));)
-                    });
+                    let picks = reps.iter().map(|&p| u(p));
                     quote! {
+                        const __WIP_COLUMNS: [usize; #nbl] = [#(#picks),*];
                         let __wip_y = #regressor(__wip_k, __wip_q, __wip_qd, __wip_qdd);
                         let mut __wip_out = ::wip_runtime::__private::nalgebra::SMatrix::<T, #nn, #nbl>::zeros();
-                        #(#picks)*
+                        for (__wip_i, &__wip_p) in __WIP_COLUMNS.iter().enumerate() {
+                            __wip_out.set_column(__wip_i, &__wip_y.column(__wip_p));
+                        }
                         __wip_out
                     }
                 }

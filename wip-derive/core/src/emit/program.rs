@@ -13,6 +13,8 @@
 //! let (__wip_0, __wip_1, (__wip_2, __wip_3)) = (__wip_k[0] * __wip_q[0], …, sin_cos(__wip_q[2]));
 //! ```
 
+use std::cell::RefCell;
+
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
@@ -49,6 +51,16 @@ fn lit_f64(r: Rational) -> TokenStream {
 pub struct Render<'m> {
     /// The model (for field loads).
     pub model: &'m Model,
+    /// The segments of split programs (see [`super::segments`]), each a module of its own, in
+    /// the order rendered; they go into the module [`Render::segment_module`] names.
+    pub segments: RefCell<Vec<TokenStream>>,
+}
+
+impl<'m> Render<'m> {
+    /// A renderer for `model`, with no segments yet.
+    pub fn new(model: &'m Model) -> Render<'m> {
+        Render { model, segments: RefCell::new(Vec::new()) }
+    }
 }
 
 impl Render<'_> {

@@ -6,25 +6,39 @@
 //! cost grows as the square of a function's length. A 30-link chain's regressor (40 000
 //! instructions) took rustc to 3.7 GB in a crate that only declares the model, with no LLVM work
 //! at all. So a program past [`SPLIT_FROM`] is cut, in program order, into segments of about
-//! [`SEGMENT`] instructions and output stores, each a nested `#[inline(never)]` function:
+//! [`SEGMENT`] instructions and output stores, each an `#[inline(never)]` function in a module of
+//! its own inside `__wip_segments_<Model>`, a module the derive puts beside the model's impls:
 //! ```text
+//! // in the function:
 //! let mut __wip_t = [zero; L];          // the values that cross a segment boundary
 //! let mut __wip_out = zeros();
-//! #[inline(never)]
-//! fn __wip_segment_0<T, A0: Index<usize, Output = T>, …>(__wip_k: &A0, __wip_q: &A1,
-//!     __wip_t: &mut [T; L], __wip_out: &mut SMatrix<T, R, C>) {
-//!     let (__wip_7, …) = (__wip_t[0], …);   // values from earlier segments
-//!     …                                     // the segment's instructions and output stores
-//!     __wip_t[3] = __wip_12; …              // values later segments read
-//! }
-//! __wip_segment_0(__wip_k, __wip_q, &mut __wip_t, &mut __wip_out); …
+//! __wip_segments_Chain30::__wip_segment_0::segment(__wip_k, __wip_q, &mut __wip_t, &mut __wip_out); …
 //! __wip_out
+//! // beside the impls:
+//! mod __wip_segments_Chain30 {
+//!     pub(crate) mod __wip_segment_0 {
+//!         #[inline(never)]
+//!         pub(crate) fn segment<T, A0: Index<usize, Output = T>, …>(__wip_k: &A0, __wip_q: &A1,
+//!             __wip_t: &mut [T; L], __wip_out: &mut SMatrix<T, R, C>) {
+//!             let (__wip_7, …) = (__wip_t[0], …);   // values from earlier segments
+//!             …                                     // the segment's instructions and output stores
+//!             __wip_t[3] = __wip_12; …              // values later segments read
+//!         }
+//!     }
+//! }
 //! ```
 //! Each segment takes only the inputs it reads, as generic indexable references, so a segment
 //! indexes `k`, `q` and q̇ with the same types (and checks) as the function around it. Slots of
 //! `__wip_t` are reused once the last segment that reads a value has loaded it, so `L` is the
 //! most values live across one boundary, not the number of values that ever cross one.
 //! `#[inline(never)]` keeps LLVM from rebuilding the long function the split took apart.
+//!
+//! A module per segment, at module level, because rustc assigns a generic function's instances
+//! to the codegen unit of the module that defines it, and a module inside a function or a
+//! `const _` block does not count: nested in the functions that call them, every segment of a
+//! model went into one codegen unit and LLVM optimised them one after the other. Apart, they
+//! spread over the crate's units and LLVM's threads: the 30-link chain's release build (every
+//! generated function used) took 89 s nested and 61 s apart on this 2-core machine.
 
 use std::collections::BTreeSet;
 
@@ -212,6 +226,12 @@ fn cut(instrs: &[Instr], stores: &Stores) -> (Vec<Segment>, usize) {
 }
 
 impl Render<'_> {
+    /// The module, beside the model's impls, that holds its segments: `__wip_segments_<Model>`
+    /// (one per model, so two models of one module do not collide).
+    pub fn segment_module(&self) -> proc_macro2::Ident {
+        format_ident!("__wip_segments_{}", self.model.ident)
+    }
+
     /// A split program with its stores: the statements that declare `__wip_out`, fill it by
     /// calling each segment, and end with it as the block's value.
     pub fn split(&self, instrs: &[Instr], stores: &Stores) -> TokenStream {
@@ -222,8 +242,9 @@ impl Render<'_> {
             let mut __wip_t = [::wip_runtime::__private::nalgebra::zero::<T>(); #slots];
             let mut __wip_out: #ty = #init;
         };
-        for (s, seg) in segments.iter().enumerate() {
-            let name = format_ident!("__wip_segment_{}", s);
+        let module = self.segment_module();
+        for seg in &segments {
+            let name = format_ident!("__wip_segment_{}", self.segments.borrow().len());
             let names: Vec<_> = seg.inputs.iter().map(|n| format_ident!("{}", n)).collect();
             let generics: Vec<_> =
                 (0..names.len()).map(|i| format_ident!("__WipIn{}", i)).collect();
@@ -254,19 +275,23 @@ impl Render<'_> {
                 let (l, slot) = (local(l), u(slot));
                 body.extend(quote!(__wip_t[#slot] = #l;));
             }
-            out.extend(quote! {
-                #[inline(never)]
-                fn #name<
-                    T: ::wip_runtime::Scalar,
-                    #(#generics: ?::core::marker::Sized + ::core::ops::Index<usize, Output = T>,)*
-                >(
-                    #(#names: &#generics,)*
-                    __wip_t: &mut [T; #slots],
-                    __wip_out: &mut #ty,
-                ) {
-                    #body
+            self.segments.borrow_mut().push(quote! {
+                pub(crate) mod #name {
+                    #[inline(never)]
+                    pub(crate) fn segment<
+                        T: ::wip_runtime::Scalar,
+                        #(#generics: ?::core::marker::Sized + ::core::ops::Index<usize, Output = T>,)*
+                    >(
+                        #(#names: &#generics,)*
+                        __wip_t: &mut [T; #slots],
+                        __wip_out: &mut #ty,
+                    ) {
+                        #body
+                    }
                 }
-                #name(#(#names,)* &mut __wip_t, &mut __wip_out);
+            });
+            out.extend(quote! {
+                #module::#name::segment(#(#names,)* &mut __wip_t, &mut __wip_out);
             });
         }
         out.extend(quote!(__wip_out));
