@@ -1,6 +1,6 @@
 //! Generates `$OUT_DIR/random_trees.rs`: a fixed, seeded family of random kinematic trees, each a
 //! struct with `#[derive(wip_runtime::Model)]`, for `suite/random_trees.rs` to check against the
-//! reference algorithms and the structural identities; and `$OUT_DIR/chains.rs`, the 10-link
+//! reference algorithms and the structural identities; and `$OUT_DIR/chains.rs`, the 12-link
 //! spatial chain of `suite/chain.rs`.
 //!
 //! Every tree has 1 to 7 coordinates, one joint per coordinate, and links hanging from the base or
@@ -47,7 +47,7 @@ include!("../random_tree_source.rs");
 /// The spatial chain past the Lagrangian forms' size that `suite/chain.rs` checks (its generated
 /// code compiles in seconds; the 20- and 30-link chains take minutes, so `wip-tests`' example
 /// `scale_check` checks them, outside `cargo test`).
-const CHAIN: usize = 10;
+const CHAIN: usize = 12;
 
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");

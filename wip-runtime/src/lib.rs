@@ -15,6 +15,7 @@ mod error;
 #[cfg(feature = "std")]
 pub mod linearize;
 mod model;
+mod pairs;
 mod physical;
 #[cfg(feature = "std")]
 pub mod reference;
@@ -57,6 +58,7 @@ pub mod __private {
     pub use core;
     pub use nalgebra;
 
+    pub use crate::pairs::{coriolis_pairs, mass_pairs};
     pub use crate::trig::sin_cos;
 
     /// `a · b + c`, fused into one instruction with one rounding for `f64` where the target has

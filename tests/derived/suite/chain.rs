@@ -1,4 +1,4 @@
-//! A model past the size of the Lagrangian closed forms (`LAGRANGIAN_MAX_JOINTS`): a 10-link
+//! A model past the size of the Lagrangian closed forms (`LAGRANGIAN_MAX_JOINTS`): a 12-link
 //! spatial chain with every parameter a field (`tests/chain_source.rs`; the 7-DoF arm on the full
 //! WIP base gets the same checks in `wip-tests`' `suite/scale.rs`). The 20- and 30-link chains
 //! get the same checks from `cargo run --release -p wip-tests --features large-models --example
@@ -29,10 +29,11 @@ macro_rules! chain {
             assert_agrees(&model, $samples, 700 + $n, REFERENCE);
             structure(&model, $samples, 3.0, 800 + $n).assert_ok(stringify!($ty), EXACT, FD);
             crate::random_trees::check_regressor(&model, stringify!($ty), 900 + $n);
-            // Past the closed forms, C is the recursion's.
+            // Past the closed forms, C is the recursion's, and from 12 links of this chain its
+            // pairs go through the loop of `wip_runtime::__private::coriolis_pairs`.
             assert!(
                 <$ty as Model<$n>>::EQUATIONS_TEXT
-                    .contains("coriolis_matrix (Christoffel-consistent recursion)"),
+                    .contains("coriolis_matrix (Christoffel-consistent recursion, pair loop)"),
                 "{}",
                 <$ty as Model<$n>>::EQUATIONS_TEXT.lines().last().unwrap_or_default()
             );
@@ -40,4 +41,4 @@ macro_rules! chain {
     };
 }
 
-chain!(chain_10, Chain10, 10, 10);
+chain!(chain_12, Chain12, 12, 10);

@@ -61,7 +61,7 @@ fn check<M: Model<N>, const N: usize>(model: &M, summary: &str, seed: u64) {
 /// and `BASE_FULL_RANK` telling the truth: the stacked base regressor's σ_min/σ_max is above 1e-9
 /// when it claims a complete regrouping and below when it reports one incomplete (3 of the 12
 /// trees, where the exact elimination gives up on growing fraction-free sums; see
-/// `dynamics/regressor.rs`). Tolerance as against the reference. The 10-link chain (`chain.rs`),
+/// `dynamics/regressor.rs`). Tolerance as against the reference. The 12-link chain (`chain.rs`),
 /// whose regressor and C are long enough to be emitted as segments, gets the same checks.
 pub(crate) fn check_regressor<
     M: Regressor<N, NP, NB>,

@@ -31,6 +31,10 @@ pub enum Form {
     NewtonEuler,
     /// The symbolic Christoffel-consistent recursion of Echeandia and Wensing (2021).
     CoriolisRecursion,
+    /// The same recursion's per-node vectors, their products in a loop over the node pairs.
+    CoriolisPairLoop,
+    /// Composite rigid bodies in ground coordinates, the products in a loop over the pairs.
+    CompositeRigidBodyPairLoop,
     /// The symbolic articulated-body recursion (Featherstone 2008, §7.3).
     ArticulatedBody,
     /// A reduced function with S(q) substituted into the expanded closed forms.
@@ -49,6 +53,8 @@ impl Form {
             Form::CompositeRigidBody => "composite-rigid-body recursion",
             Form::NewtonEuler => "Newton-Euler recursion",
             Form::CoriolisRecursion => "Christoffel-consistent recursion",
+            Form::CoriolisPairLoop => "Christoffel-consistent recursion, pair loop",
+            Form::CompositeRigidBodyPairLoop => "composite-rigid-body recursion, pair loop",
             Form::ArticulatedBody => "articulated-body recursion",
             Form::Expanded => "expanded closed form",
             Form::Composed => "composed from other generated functions",
@@ -142,10 +148,38 @@ pub enum Output {
     LinearForm { form: FormOperands, columns: Vec<usize>, inputs: FormInputs },
     /// The constants array.
     Constants(Vec<Operand>),
+    /// M or C from per-node vectors (see `dynamics::coriolis::CoriolisPairs`): the listed
+    /// `(vector, component, node, value)`, zero elsewhere, then `kernel`'s loop over the node
+    /// pairs, node j's descendants being `j + 1 .. ends[j]`.
+    PairLoop {
+        kernel: PairKernel,
+        n: usize,
+        entries: Vec<(usize, usize, usize, Operand)>,
+        ends: Vec<usize>,
+    },
     /// Each link's pseudo-inertia (row-major) and the gravity vector.
     Inertias { links: Vec<[Operand; 16]>, gravity: [Operand; 3] },
     /// A parameter vector: each entry `Σ P_p · c`, `(P_p, c)` operands.
     ParameterVector(Vec<Vec<(Operand, Operand)>>),
+}
+
+/// The loop that finishes a [`Output::PairLoop`]: a function of `wip_runtime::__private`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PairKernel {
+    /// `coriolis_pairs`, of the five vectors `[S, Ṡ, F, I^C S, B^{Cᵀ} S]`.
+    Coriolis,
+    /// `mass_pairs`, of the two vectors `[S, I^C S]`.
+    Mass,
+}
+
+impl PairKernel {
+    /// How many vectors each node has.
+    pub fn vectors(self) -> usize {
+        match self {
+            PairKernel::Coriolis => 5,
+            PairKernel::Mass => 2,
+        }
+    }
 }
 
 /// A generated function computed from other generated functions of the same model.
@@ -272,16 +306,37 @@ impl Plan {
 }
 
 /// A candidate program: instructions, outputs, counts, and the constants table it leaves.
+/// What a pair loop's row costs beyond its products, in [`OpCount::cost`]'s units: the vector
+/// loop's set-up and its remainder. Calibrated on interleaved A/Bs of the Pinocchio comparison
+/// binary (10 rounds, `-C target-cpu=native`): the 10-link chain's C took 1.09–1.14 of the
+/// straight-line form's time in the pair loop, the 20- and 30-link chains' 0.81–0.88, the
+/// 30-link M 0.84; with 40 per row the plan keeps the straight-line C up to 11 links of such a
+/// chain and loops from 12, and loops M from about 25.
+const LOOP_OVERHEAD: usize = 40;
+
 struct Candidate {
     form: Form,
     instrs: Vec<Instr>,
     output: Output,
     ops: OpCount,
+    /// The part of `ops` done in a loop over arrays the compiler vectorises.
+    looped: OpCount,
+    /// The rows of that loop (one per node), each with its set-up and remainder.
+    loop_rows: usize,
     consts: ConstTable,
     independent_from: Option<usize>,
 }
 
 impl Candidate {
+    /// The figure of merit [`choose`] compares: [`OpCount::cost`], with the operations of a
+    /// vectorised loop at half price, for the two `f64` lanes of SSE2, the least an x86-64 or
+    /// AArch64 target has, plus [`LOOP_OVERHEAD`] for each of its rows.
+    fn cost(&self) -> usize {
+        self.ops.cost() - self.looped.cost()
+            + self.looped.cost().div_ceil(2)
+            + LOOP_OVERHEAD * self.loop_rows
+    }
+
     fn into_plan(
         self,
         owner: Trait,
@@ -324,7 +379,16 @@ fn candidate(
         (s.instrs, output)
     };
     let ops = count_ops(&instrs);
-    Candidate { form, instrs, output, ops, consts: table, independent_from }
+    Candidate {
+        form,
+        instrs,
+        output,
+        ops,
+        looped: OpCount::default(),
+        loop_rows: 0,
+        consts: table,
+        independent_from,
+    }
 }
 
 /// Keeps the cheapest candidate (the first among equals), as `name`, and its constants table.
@@ -338,7 +402,7 @@ fn choose(
     let compared = candidates.len() > 1;
     let mut best: Option<Candidate> = None;
     for c in candidates {
-        if best.as_ref().is_none_or(|b| c.ops.cost() < b.ops.cost()) {
+        if best.as_ref().is_none_or(|b| c.cost() < b.cost()) {
             best = Some(c);
         }
     }
@@ -358,6 +422,33 @@ fn matrix(s: &mut Scheduler<'_>, entries: &[Vec<Poly>], cols: usize) -> Output {
         }
     }
     Output::Matrix { rows: entries.len(), cols, entries: out }
+}
+
+/// The pairs `(j, k)`, `j ≤ k < ends[j]`, a pair loop visits: the n on the diagonal and the
+/// others.
+fn pair_counts(ends: &[usize]) -> (usize, usize) {
+    let off: usize = ends.iter().enumerate().map(|(j, &e)| e - j - 1).sum();
+    (ends.len(), off)
+}
+
+/// The per-node vectors of a pair form, scheduled into `s`.
+fn pair_vectors(
+    s: &mut Scheduler<'_>,
+    kernel: PairKernel,
+    vectors: &[Vec<[Poly; 6]>],
+    ends: &[usize],
+) -> Output {
+    let mut entries = Vec::new();
+    for (v, family) in vectors.iter().enumerate() {
+        for (node, vector) in family.iter().enumerate() {
+            for (c, p) in vector.iter().enumerate() {
+                if !p.is_zero() {
+                    entries.push((v, c, node, s.value(p)));
+                }
+            }
+        }
+    }
+    Output::PairLoop { kernel, n: ends.len(), entries, ends: ends.to_vec() }
 }
 
 /// A symmetric matrix: each entry of the upper triangle computed once, written to both.
@@ -509,6 +600,18 @@ pub fn plan(d: &Derived) -> Plan {
     candidates.push(candidate(sym, &consts, Form::CompositeRigidBody, None, |s| {
         symmetric(s, &rec.mass_matrix)
     }));
+    if let Some(pairs) = &rec.mass_pairs {
+        let mut c = candidate(sym, &consts, Form::CompositeRigidBodyPairLoop, None, |s| {
+            pair_vectors(s, PairKernel::Mass, &pairs.vectors, &pairs.ends)
+        });
+        // One dense six-term dot product per pair j ≤ k.
+        let (diagonal, off) = pair_counts(&pairs.ends);
+        let pairs = diagonal + off;
+        c.looped = OpCount { mul: 6 * pairs, add: 5 * pairs, div: 0, trig: 0 };
+        c.loop_rows = diagonal;
+        c.ops += c.looped;
+        candidates.push(c);
+    }
     choose(&mut plan, &mut consts, Trait::Model, "mass_matrix", candidates);
 
     // C q̇ + G: Christoffel symbols plus ∂P/∂q, or Newton–Euler.
@@ -533,6 +636,19 @@ pub fn plan(d: &Derived) -> Plan {
     candidates.push(candidate(sym, &consts, Form::CoriolisRecursion, None, |s| {
         matrix(s, &rec.coriolis_matrix, n)
     }));
+    if let Some(pairs) = &rec.coriolis_pairs {
+        let mut c = candidate(sym, &consts, Form::CoriolisPairLoop, None, |s| {
+            pair_vectors(s, PairKernel::Coriolis, &pairs.vectors, &pairs.ends)
+        });
+        // Per pair j < k three dense six-term dot products (C_jk, and C_kj's two), one on
+        // the diagonal.
+        let (diagonal, off) = pair_counts(&pairs.ends);
+        c.looped =
+            OpCount { mul: 6 * diagonal + 18 * off, add: 5 * diagonal + 17 * off, div: 0, trig: 0 };
+        c.loop_rows = diagonal;
+        c.ops += c.looped;
+        candidates.push(c);
+    }
     choose(&mut plan, &mut consts, Trait::Model, "coriolis_matrix", candidates);
 
     // C q̇: the Christoffel symbols weighted, or Newton–Euler without gravity.

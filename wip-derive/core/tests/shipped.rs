@@ -18,6 +18,10 @@ use wip_rng::Rng;
 mod common;
 use common::models;
 
+/// The shipped models with closed forms whose trees admit the pair forms (every joint one
+/// coordinate, subtrees numbered consecutively); the check must not pass by finding none.
+const PAIR_FORMS: &[&str] = &["Puma560", "SpatialChain6", "ThreeLinkArm", "TwoLinkArm"];
+
 /// One test per shipped model. `closed_form`: it has the Lagrangian forms (at most
 /// `LAGRANGIAN_MAX_JOINTS` joints; larger models are checked by the tests crate against the
 /// numerical reference and finite differences of M); `newton_euler_regressor`: its regressor is
@@ -221,7 +225,50 @@ fn recursive_forms_equal_the_lagrangian_ones(
             "{name}: the recursive Christoffel C (Echeandia-Wensing) or Newton-Euler C q̇ differs \
              from eqs. 3.57/3.60 by {w:e} (scale {scale:e})"
         );
+        pair_forms_equal_the_lagrangian_ones(name, d, &env);
     }
+}
+
+/// The pair forms of C and M (`dynamics::coriolis::CoriolisPairs`: per-node vectors whose dot
+/// products over the ancestor pairs are the entries, what `wip_runtime::__private::
+/// coriolis_pairs` and `mass_pairs` compute) against eqs. 3.60 and 3.48, where the model has
+/// them; entries of pairs that are not ancestor and descendant must be zero.
+fn pair_forms_equal_the_lagrangian_ones(name: &str, d: &Derived, env: &Env<'_>) {
+    let value = |p: &wip_derive_core::sym::Poly| d.sym.eval(p, env);
+    let lag = d.lagrangian.as_ref().expect("compared only with a closed form");
+    let n = d.n;
+    let (Some(c), Some(m)) = (&d.recursive.coriolis_pairs, &d.recursive.mass_pairs) else {
+        assert!(!PAIR_FORMS.contains(&name), "{name}: no pair forms");
+        return;
+    };
+    assert_eq!(c.ends, m.ends, "{name}");
+    let vectors = |family: &[[wip_derive_core::sym::Poly; 6]]| -> Vec<[f64; 6]> {
+        family.iter().map(|v| std::array::from_fn(|i| value(&v[i]))).collect()
+    };
+    let [s, sd, f, a, b] = &c.vectors;
+    let (s, sd, f, a, b) = (vectors(s), vectors(sd), vectors(f), vectors(a), vectors(b));
+    let (ms, ma) = (vectors(&m.vectors[0]), vectors(&m.vectors[1]));
+    let dot = |x: &[f64; 6], y: &[f64; 6]| -> f64 { (0..6).map(|i| x[i] * y[i]).sum() };
+    let below = |j: usize, k: usize| j <= k && k < c.ends[j];
+    let mut pairs = Vec::new();
+    for j in 0..n {
+        for k in 0..n {
+            let (cjk, mjk) = if below(j, k) {
+                (dot(&s[j], &f[k]), dot(&ms[j], &ma[k]))
+            } else if below(k, j) {
+                (dot(&a[j], &sd[k]) + dot(&b[j], &s[k]), dot(&ms[k], &ma[j]))
+            } else {
+                (0.0, 0.0)
+            };
+            pairs.push((value(&lag.coriolis_matrix[j][k]), cjk));
+            pairs.push((value(&lag.mass_matrix[j][k]), mjk));
+        }
+    }
+    let (w, scale) = worst(pairs);
+    assert!(
+        w <= 1e-11 * scale,
+        "{name}: the pair forms of C and M differ from eqs. 3.60 and 3.48 by {w:e} (scale {scale:e})"
+    );
 }
 
 /// Y(q, q̇, q̈) P = M q̈ + C q̇ + G with the Newton–Euler columns and the standard parameters.

@@ -154,8 +154,70 @@ fn ground_axis(sym: &mut Sym, node: &Node, world: &Transform) -> Spatial {
     share(sym, out)
 }
 
-/// `C(q, q̇)` (row k, column j: `(C q̇)_k = Σ_j C_kj q̇_j`), full n×n.
-pub(super) fn coriolis_matrix(sym: &mut Sym, nodes: &[Node], n: usize) -> Vec<Vec<Poly>> {
+/// The recursion's C as the per-node vectors its entries are dot products of, for a tree whose
+/// node k is driven by coordinate k alone (`a_k = q_k`, so G = 1) and whose subtrees are runs
+/// of consecutive nodes (numbered depth first). With `j` an ancestor of or equal to `k`,
+/// `C_jk = S_jᵀ F_k` and, for `k ≠ j`, `C_kj = (I_k^C S_k)ᵀ Ṡ_j + (B_k^{Cᵀ} S_k)ᵀ S_j`: the
+/// generated code computes the five vectors of each node symbolically (O(n)) and the O(n²)
+/// products in a loop over the pairs (`wip_runtime::__private::coriolis_pairs`), each a dense
+/// six-term dot product of numbers in memory; a loop the compiler vectorises, in code of O(n)
+/// size, where the straight-line form is one instruction stream of O(n²).
+#[derive(Clone, Debug)]
+pub struct CoriolisPairs {
+    /// `[S, Ṡ, F, I^C S, B^{Cᵀ} S]`, each one ground-coordinate 6-vector per node.
+    pub vectors: [Vec<[Poly; 6]>; 5],
+    /// Node j's descendants are the nodes `j + 1 .. ends[j]`.
+    pub ends: Vec<usize>,
+}
+
+/// M(q) in the same pair form, from two of those vectors: `M_jk = M_kj = S_jᵀ (I^C S)_k` for `j`
+/// an ancestor of or equal to `k` (the composite-rigid-body M in ground coordinates).
+#[derive(Clone, Debug)]
+pub struct MassPairs {
+    /// `[S, I^C S]`, each one ground-coordinate 6-vector per node.
+    pub vectors: [Vec<[Poly; 6]>; 2],
+    /// Node j's descendants are the nodes `j + 1 .. ends[j]`.
+    pub ends: Vec<usize>,
+}
+
+/// Each node's end of subtree, where every subtree is a run of consecutive nodes after its root
+/// (parents numbered first); `None` otherwise.
+fn contiguous_subtrees(nodes: &[Node]) -> Option<Vec<usize>> {
+    let nk = nodes.len();
+    let mut ends: Vec<usize> = (0..nk).map(|j| j + 1).collect();
+    for k in (0..nk).rev() {
+        if let Some(p) = nodes[k].parent {
+            if p >= k {
+                return None;
+            }
+            ends[p] = ends[p].max(ends[k]);
+        }
+    }
+    // Each node inside j's run must descend from j.
+    for j in 0..nk {
+        for k in j + 1..ends[j] {
+            let mut a = nodes[k].parent;
+            while let Some(x) = a {
+                if x <= j {
+                    break;
+                }
+                a = nodes[x].parent;
+            }
+            if a != Some(j) {
+                return None;
+            }
+        }
+    }
+    Some(ends)
+}
+
+/// `C(q, q̇)` (row k, column j: `(C q̇)_k = Σ_j C_kj q̇_j`), full n×n; and, where the tree admits
+/// them, C's and M's pair forms (see [`CoriolisPairs`]).
+pub(super) fn coriolis_matrix(
+    sym: &mut Sym,
+    nodes: &[Node],
+    n: usize,
+) -> (Vec<Vec<Poly>>, Option<(CoriolisPairs, MassPairs)>) {
     let nk = nodes.len();
     // Ground poses, axes, twists and inertias of the nodes.
     let mut world: Vec<Transform> = Vec::with_capacity(nk);
@@ -232,6 +294,26 @@ pub(super) fn coriolis_matrix(sym: &mut Sym, nodes: &[Node], n: usize) -> Vec<Ve
         r2.push(apply6_transposed(sym, &coriolis_composite[k], &axes[k]));
         rate_axes.push(sd);
     }
+    let identity_gradient = nodes.len() == n
+        && nodes.iter().enumerate().all(|(k, node)| {
+            node.gradient.iter().enumerate().all(|(j, g)| {
+                if j == k {
+                    g.as_constant().is_some_and(|c| c.is_one())
+                } else {
+                    g.is_zero()
+                }
+            })
+        });
+    let pairs = match (identity_gradient, contiguous_subtrees(nodes)) {
+        (true, Some(ends)) => Some((
+            CoriolisPairs {
+                vectors: [axes.clone(), rate_axes.clone(), f.clone(), r1.clone(), r2.clone()],
+                ends: ends.clone(),
+            },
+            MassPairs { vectors: [axes.clone(), r1.clone()], ends },
+        )),
+        _ => None,
+    };
     // Node space: C_a and, where some node's gradient depends on q, H.
     let mut ca = vec![vec![Poly::zero(); nk]; nk];
     for k in 0..nk {
@@ -317,5 +399,5 @@ pub(super) fn coriolis_matrix(sym: &mut Sym, nodes: &[Node], n: usize) -> Vec<Ve
             c[a][b] = s;
         }
     }
-    c
+    (c, pairs)
 }

@@ -37,6 +37,10 @@ pub struct Recursive {
     /// The Christoffel-consistent `C(q, q̇)` (row k, column j) by the recursion of
     /// [`super::coriolis`].
     pub coriolis_matrix: Vec<Vec<Poly>>,
+    /// The same C as per-node vectors and a loop over node pairs, where the tree allows it.
+    pub coriolis_pairs: Option<super::coriolis::CoriolisPairs>,
+    /// M the same way, in ground coordinates.
+    pub mass_pairs: Option<super::coriolis::MassPairs>,
     /// `q̈(q, q̇, τ)` by the articulated-body algorithm of [`super::articulated`], the generalized
     /// forces τ_j being the velocity atoms `n + j`; `None` where it does not apply.
     pub forward_dynamics: Option<Vec<Poly>>,
@@ -311,7 +315,8 @@ pub fn recursive(
     let nonlinear_effects = newton_euler(sym, &nodes, &inertias, gravity_vector, n);
     let coriolis_vector = newton_euler(sym, &nodes, &inertias, &Default::default(), n);
     let gravity = gravity_by_first_moments(sym, &nodes, &inertias, gravity_vector, n);
-    let coriolis_matrix = super::coriolis::coriolis_matrix(sym, &nodes, n);
+    let (coriolis_matrix, pairs) = super::coriolis::coriolis_matrix(sym, &nodes, n);
+    let (coriolis_pairs, mass_pairs) = pairs.unzip();
     let forward_dynamics =
         super::articulated::forward_dynamics(sym, &nodes, &inertias, gravity_vector, n);
 
@@ -368,6 +373,8 @@ pub fn recursive(
         coriolis_vector,
         gravity,
         coriolis_matrix,
+        coriolis_pairs,
+        mass_pairs,
         forward_dynamics,
     }
 }

@@ -19,7 +19,7 @@ use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
 use crate::model::{Model, ScalarType};
-use crate::plan::{FormInputs, FormOperands, Output};
+use crate::plan::{FormInputs, FormOperands, Output, PairKernel};
 use crate::schedule::{Instr, Operand, Term};
 use crate::sym::Rational;
 
@@ -287,6 +287,24 @@ impl Render<'_> {
 
     /// A program and its output as a function body.
     pub fn body(&self, instrs: &[Instr], output: &Output) -> TokenStream {
+        if let Output::PairLoop { kernel, n, ends, .. } = output {
+            let vectors = self.stored(instrs, output);
+            let n = u(*n);
+            let ends = ends.iter().map(|&e| u(e));
+            let kernel = match kernel {
+                PairKernel::Coriolis => quote!(coriolis_pairs),
+                PairKernel::Mass => quote!(mass_pairs),
+            };
+            return quote! {
+                const __WIP_ENDS: [usize; #n] = [#(#ends),*];
+                let __wip_v = { #vectors };
+                ::wip_runtime::__private::#kernel(&__wip_v, &__WIP_ENDS)
+            };
+        }
+        self.stored(instrs, output)
+    }
+
+    fn stored(&self, instrs: &[Instr], output: &Output) -> TokenStream {
         if let Some(stores) = self.stores(output) {
             if worth_splitting(instrs, &stores) {
                 return self.split(instrs, &stores);
@@ -306,7 +324,8 @@ impl Render<'_> {
             Output::Matrix { .. }
             | Output::Vector { .. }
             | Output::Christoffel { .. }
-            | Output::LinearForm { .. } => unreachable!("assembled by stores"),
+            | Output::LinearForm { .. }
+            | Output::PairLoop { .. } => unreachable!("assembled by stores"),
             Output::Scalar(op) => self.operand(*op),
             Output::FrameArguments(items) => {
                 let n = u(self.model.coordinates.len());
@@ -406,6 +425,18 @@ impl Render<'_> {
                 Stores {
                     ty: quote!(#nalgebra::SMatrix<T, #r, #c>),
                     init: quote!(#nalgebra::SMatrix::<T, #r, #c>::zeros()),
+                    items: items.collect(),
+                }
+            }
+            Output::PairLoop { kernel, n, entries, .. } => {
+                let (n, vectors) = (u(*n), u(kernel.vectors()));
+                let items = entries.iter().map(|&(v, c, node, op)| {
+                    let (x, v, c, node) = (self.operand(op), u(v), u(c), u(node));
+                    store(quote!(__wip_out[#v][#c][#node] = #x;), op)
+                });
+                Stores {
+                    ty: quote!([[[T; #n]; 6]; #vectors]),
+                    init: quote!([[[#nalgebra::zero::<T>(); #n]; 6]; #vectors]),
                     items: items.collect(),
                 }
             }
