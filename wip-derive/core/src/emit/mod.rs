@@ -24,6 +24,8 @@
 //!     }
 //!     impl Actuated / Constrained / Parameters / Regressor / ReducedRegressor for Name { … }
 //! };
+//! // Only where a program is long enough to be split (see `segments`):
+//! mod __wip_segments_Name { pub(crate) mod __wip_segment_0 { pub(crate) fn segment<T, …>(…) { … } } … }
 //! ```
 
 // Index loops spell out the subscripts (L_ki, M_jk); iterator chains over several parallel
