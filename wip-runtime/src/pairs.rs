@@ -14,7 +14,7 @@ use crate::Scalar;
 ///
 /// The vectors are stored component by component, so for a fixed j the products over k read
 /// consecutive numbers; each product adds its six terms in order through
-/// [`mul_add`](super::__private::mul_add), as the straight-line code does.
+/// [`mul_add`](super::__private::mul_add), fused where the generated sums are.
 pub fn coriolis_pairs<T: Scalar, const N: usize>(
     v: &[[[T; N]; 6]; 5],
     ends: &[usize; N],
