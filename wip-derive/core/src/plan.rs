@@ -305,7 +305,6 @@ impl Plan {
     }
 }
 
-/// A candidate program: instructions, outputs, counts, and the constants table it leaves.
 /// What a pair loop's row costs beyond its products, in [`OpCount::cost`]'s units: the vector
 /// loop's set-up and its remainder. Calibrated on interleaved A/Bs of the Pinocchio comparison
 /// binary (10 rounds, `-C target-cpu=native`): the 10-link chain's C took 1.09–1.14 of the
@@ -314,6 +313,7 @@ impl Plan {
 /// chain and loops from 12, and loops M from about 25.
 const LOOP_OVERHEAD: usize = 40;
 
+/// A candidate program: instructions, outputs, counts, and the constants table it leaves.
 struct Candidate {
     form: Form,
     instrs: Vec<Instr>,
@@ -790,14 +790,27 @@ pub fn plan(d: &Derived) -> Plan {
 /// multiply-adds for depths d_k, against n³/6 for a dense factorization.
 pub fn sparse_factorization(plan: &Plan, n: usize) -> (Vec<Vec<usize>>, OpCount) {
     let mut pattern = vec![vec![false; n]; n];
-    if let Some(FunctionPlan {
-        body: Body::Program { output: Output::Matrix { entries, .. }, .. },
-        ..
-    }) = plan.get("mass_matrix")
-    {
-        for &(i, j, _) in entries {
-            pattern[i.max(j)][i.min(j)] = true;
+    match plan.get("mass_matrix") {
+        Some(FunctionPlan {
+            body: Body::Program { output: Output::Matrix { entries, .. }, .. },
+            ..
+        }) => {
+            for &(i, j, _) in entries {
+                pattern[i.max(j)][i.min(j)] = true;
+            }
         }
+        // The pair loop writes every ancestor pair.
+        Some(FunctionPlan {
+            body: Body::Program { output: Output::PairLoop { ends, .. }, .. },
+            ..
+        }) => {
+            for (j, &end) in ends.iter().enumerate() {
+                for row in &mut pattern[j..end] {
+                    row[j] = true;
+                }
+            }
+        }
+        _ => {}
     }
     let mut fill: Vec<Vec<usize>> = vec![Vec::new(); n];
     let mut ops = sum_ops(&[plan.ops("mass_matrix"), plan.ops("nonlinear_effects")]);
@@ -1193,4 +1206,46 @@ fn plan_regressor(
         body: Body::Program { instrs, output: Output::ParameterVector(v), independent_from: None },
         ops,
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A plan holding only `mass_matrix`, with the given output.
+    fn plan_with_mass_matrix(output: Output) -> Plan {
+        let function = FunctionPlan {
+            owner: Trait::Model,
+            name: "mass_matrix",
+            form: Form::CompositeRigidBodyPairLoop,
+            compared: true,
+            body: Body::Program { instrs: Vec::new(), output, independent_from: None },
+            ops: OpCount::default(),
+        };
+        Plan { functions: vec![function], constant_count: 0 }
+    }
+
+    /// The factorization's pattern from a pair-loop M is the ancestor pairs it writes: for the
+    /// tree 0 → {1 → 2, 3}, row 2 holds 1 and 0, row 3 holds 0 only (not 1 or 2, which are
+    /// not its ancestors and do not fill in), the same as from the explicit entries.
+    #[test]
+    fn pair_loop_mass_matrix_gives_the_tree_pattern() {
+        let pairs = Output::PairLoop {
+            kernel: PairKernel::Mass,
+            n: 4,
+            entries: Vec::new(),
+            ends: vec![4, 3, 3, 4],
+        };
+        let (fill, _) = sparse_factorization(&plan_with_mass_matrix(pairs), 4);
+        assert_eq!(fill, vec![vec![], vec![0], vec![1, 0], vec![0]]);
+        let one = Operand::Lit(crate::sym::Rational::ONE);
+        let mut entries = Vec::new();
+        for (j, k) in [(0, 0), (1, 1), (2, 2), (3, 3), (0, 1), (0, 2), (1, 2), (0, 3)] {
+            entries.push((j, k, one));
+            entries.push((k, j, one));
+        }
+        let explicit = Output::Matrix { rows: 4, cols: 4, entries };
+        let (fill_explicit, _) = sparse_factorization(&plan_with_mass_matrix(explicit), 4);
+        assert_eq!(fill, fill_explicit);
+    }
 }
