@@ -1,11 +1,37 @@
-//! The O(n²) part of the generated Christoffel-consistent C(q, q̇) in its pair form: the
-//! products of per-node vectors the generated code has computed (O(n) of them, symbolically
-//! specialised), in a loop the compiler vectorises. `wip-derive` documents the vectors
+//! The O(n²) part of the generated Christoffel-consistent C(q, q̇) and of M(q) in their pair
+//! forms: the products of per-node vectors the generated code has computed (O(n) of them,
+//! symbolically specialised), in a loop the compiler vectorises. `wip-derive` documents the vectors
 //! (`dynamics::coriolis::CoriolisPairs`, after Echeandia and Wensing 2021).
 
 use nalgebra::SMatrix;
 
+use super::__private::mul_add;
 use crate::Scalar;
+
+/// `acc + Σ_c x_c ys_c[i]`, the terms added in order.
+#[inline(always)]
+fn add_dot<T: Scalar>(mut acc: T, x: &[T; 6], ys: &[&[T]; 6], i: usize) -> T {
+    for c in 0..6 {
+        acc = mul_add(x[c], ys[c][i], acc);
+    }
+    acc
+}
+
+/// `Σ_c x_c ys_c[i]`, from the first product on.
+#[inline(always)]
+fn dot<T: Scalar>(x: &[T; 6], ys: &[&[T]; 6], i: usize) -> T {
+    let mut acc = x[0] * ys[0][i];
+    for c in 1..6 {
+        acc = mul_add(x[c], ys[c][i], acc);
+    }
+    acc
+}
+
+/// Node `j`'s vector of the family `v` (stored component by component).
+#[inline(always)]
+fn node<T: Scalar, const N: usize>(v: &[[T; N]; 6], j: usize) -> [T; 6] {
+    core::array::from_fn(|c| v[c][j])
+}
 
 /// `C` from the node vectors `v = [S, Ṡ, F, I^C S, B^{Cᵀ} S]` (each `v[f][component][node]`,
 /// ground coordinates) of a tree whose node j's descendants are `j + 1 .. ends[j]`:
@@ -19,25 +45,19 @@ pub fn coriolis_pairs<T: Scalar, const N: usize>(
     v: &[[[T; N]; 6]; 5],
     ends: &[usize; N],
 ) -> SMatrix<T, N, N> {
-    use super::__private::mul_add;
     let [s, sd, f, a, b] = v;
     let mut out = SMatrix::<T, N, N>::zeros();
     let mut row = [nalgebra::zero::<T>(); N];
     for j in 0..N {
         // The generated table always has j < ends[j] <= N; clamping keeps a bad one in bounds.
         let end = ends[j].clamp(j + 1, N);
-        let sj: [T; 6] = core::array::from_fn(|c| s[c][j]);
-        let sdj: [T; 6] = core::array::from_fn(|c| sd[c][j]);
+        let (sj, sdj) = (node(s, j), node(sd, j));
 
         // Row j over the subtree: C_jk = S_j · F_k.
         let fk: [&[T]; 6] = core::array::from_fn(|c| &f[c][j..end]);
         let row = &mut row[..end - j];
         for (i, r) in row.iter_mut().enumerate() {
-            let mut acc = sj[0] * fk[0][i];
-            for c in 1..6 {
-                acc = mul_add(sj[c], fk[c][i], acc);
-            }
-            *r = acc;
+            *r = dot(&sj, &fk, i);
         }
         for (i, &r) in row.iter().enumerate() {
             out[(j, j + i)] = r;
@@ -49,14 +69,7 @@ pub fn coriolis_pairs<T: Scalar, const N: usize>(
         // Column-major: column j is entries j N .. (j + 1) N.
         let column = &mut out.as_mut_slice()[j * N + j + 1..j * N + end];
         for (i, o) in column.iter_mut().enumerate() {
-            let mut acc = ak[0][i] * sdj[0];
-            for c in 1..6 {
-                acc = mul_add(ak[c][i], sdj[c], acc);
-            }
-            for c in 0..6 {
-                acc = mul_add(bk[c][i], sj[c], acc);
-            }
-            *o = acc;
+            *o = add_dot(dot(&sdj, &ak, i), &sj, &bk, i);
         }
     }
     out
@@ -69,21 +82,16 @@ pub fn mass_pairs<T: Scalar, const N: usize>(
     v: &[[[T; N]; 6]; 2],
     ends: &[usize; N],
 ) -> SMatrix<T, N, N> {
-    use super::__private::mul_add;
     let [s, a] = v;
     let mut out = SMatrix::<T, N, N>::zeros();
     for j in 0..N {
         let end = ends[j].clamp(j + 1, N);
-        let sj: [T; 6] = core::array::from_fn(|c| s[c][j]);
+        let sj = node(s, j);
         let ak: [&[T]; 6] = core::array::from_fn(|c| &a[c][j..end]);
         // Column j from the diagonal down (consecutive in memory), then mirrored into row j.
         let column = &mut out.as_mut_slice()[j * N + j..j * N + end];
         for (i, o) in column.iter_mut().enumerate() {
-            let mut acc = sj[0] * ak[0][i];
-            for c in 1..6 {
-                acc = mul_add(sj[c], ak[c][i], acc);
-            }
-            *o = acc;
+            *o = dot(&sj, &ak, i);
         }
         for k in j + 1..end {
             out[(j, k)] = out[(k, j)];
