@@ -32,6 +32,7 @@
 
 use super::kinematics::Transform;
 use super::recursive::{add_pseudo, congruence, cross, Node, Spatial, SpatialInertia, Vec3};
+use super::PseudoInertia;
 use crate::model::ElementaryKind;
 use crate::sym::{Poly, Rational, Sym};
 
@@ -78,58 +79,40 @@ fn share(sym: &mut Sym, v: Spatial) -> Spatial {
     v.map(|p| sym.share(p))
 }
 
-/// A 6×6 matrix, row-major, of a map from motions to forces.
-type Matrix6 = [[Poly; 6]; 6];
-
-fn apply6(sym: &mut Sym, m: &Matrix6, w: &Spatial) -> Spatial {
-    let mut out: Spatial = Default::default();
-    for r in 0..6 {
-        for c in 0..6 {
-            if m[r][c].is_zero() || w[c].is_zero() {
-                continue;
-            }
-            let t = sym.mul(&m[r][c], &w[c]);
-            out[r] = sym.add(&out[r], &t);
+/// `J̇ = Ω J + J Ωᵀ`, `Ω = [ω× v; 0 0]`: the rate of a ground pseudo-inertia whose points move
+/// with the twist `[ω; v]` (`ṙ = ω × r + v`), so that its spatial inertia's rate is
+/// `İ = v ×* I − I v×`.
+fn pseudo_rate(sym: &mut Sym, j: &PseudoInertia, twist: &Spatial) -> PseudoInertia {
+    let (w, v) = (&twist[..3], &twist[3..]);
+    // Columns of Ω J above its zero last row: ω × J_{:3,b} + v J_{3,b}.
+    let mut oj: [[Poly; 4]; 3] = Default::default();
+    for b in 0..4 {
+        let column = [j[0][b].clone(), j[1][b].clone(), j[2][b].clone()];
+        let turned = cross(sym, w, &column);
+        for a in 0..3 {
+            let t = sym.mul(&v[a], &j[3][b]);
+            oj[a][b] = sym.add(&turned[a], &t);
         }
     }
-    share(sym, out)
+    let mut out: PseudoInertia = Default::default();
+    for a in 0..3 {
+        for b in a..3 {
+            let s = sym.add(&oj[a][b], &oj[b][a]);
+            out[a][b] = sym.share(s);
+            out[b][a] = out[a][b].clone();
+        }
+        out[a][3] = sym.share(oj[a][3].clone());
+        out[3][a] = out[a][3].clone();
+    }
+    out
 }
 
-fn apply6_transposed(sym: &mut Sym, m: &Matrix6, w: &Spatial) -> Spatial {
+fn add6(sym: &mut Sym, a: &Spatial, b: &Spatial) -> Spatial {
     let mut out: Spatial = Default::default();
-    for c in 0..6 {
-        for r in 0..6 {
-            if m[r][c].is_zero() || w[r].is_zero() {
-                continue;
-            }
-            let t = sym.mul(&m[r][c], &w[r]);
-            out[c] = sym.add(&out[c], &t);
-        }
+    for i in 0..6 {
+        out[i] = sym.add(&a[i], &b[i]);
     }
     share(sym, out)
-}
-
-/// `B(I, v)` as a matrix: column `c` is `B e_c`.
-fn body_coriolis(sym: &mut Sym, inertia: &SpatialInertia, v: &Spatial) -> Matrix6 {
-    let iv = inertia.apply(sym, v);
-    let half = Poly::constant(Rational::new(1, 2).expect("½"));
-    let mut b: Matrix6 = Default::default();
-    for c in 0..6 {
-        let mut e: Spatial = Default::default();
-        e[c] = Poly::one();
-        let ie = inertia.apply(sym, &e);
-        let first = force_cross(sym, v, &ie);
-        let ve = motion_cross(sym, v, &e);
-        let second = inertia.apply(sym, &ve);
-        let third = force_cross(sym, &e, &iv);
-        for r in 0..6 {
-            let s = sym.sub(&first[r], &second[r]);
-            let s = sym.add(&s, &third[r]);
-            let s = sym.mul(&s, &half);
-            b[r][c] = sym.share(s);
-        }
-    }
-    b
 }
 
 /// The node's motion axis in ground coordinates, for a node frame at `world`:
@@ -257,41 +240,55 @@ pub(super) fn coriolis_matrix(
         axes.push(s);
         twists.push(v);
     }
-    // Subtree composites: I^C as a pseudo-inertia, B^C as a matrix.
+    // Subtree composites. `B(I, v) w = ½ [İ w + w ×* h]` with `İ = v ×* I − I v×` (symmetric)
+    // and `h = I v` (the momentum), and `w ↦ w ×* h` is skew, so a subtree's
+    // `B^C = Σ B(I_i, v_i)` is fixed by the sums `İ^C` (a pseudo-inertia rate, 9 numbers) and
+    // `h^C` (6), and `B^C S = ½ (İ^C S + S ×* h^C)`, `B^{Cᵀ} S = ½ (İ^C S − S ×* h^C)`: no
+    // 6×6 matrix is formed or summed.
     let mut composite = ground_inertia;
-    let mut coriolis_composite: Vec<Matrix6> = Vec::with_capacity(nk);
+    let mut rate_composite: Vec<PseudoInertia> = Vec::with_capacity(nk);
+    let mut momentum: Vec<Spatial> = Vec::with_capacity(nk);
     for k in 0..nk {
+        rate_composite.push(pseudo_rate(sym, &composite[k], &twists[k]));
         let inertia = SpatialInertia::from_pseudo(sym, &composite[k]);
-        coriolis_composite.push(body_coriolis(sym, &inertia, &twists[k]));
+        momentum.push(inertia.apply(sym, &twists[k]));
     }
     for k in (0..nk).rev() {
         if let Some(p) = nodes[k].parent {
             composite[p] = add_pseudo(sym, &composite[p], &composite[k]);
-            for r in 0..6 {
-                for c in 0..6 {
-                    let s = sym.add(&coriolis_composite[p][r][c], &coriolis_composite[k][r][c]);
-                    coriolis_composite[p][r][c] = sym.share(s);
-                }
-            }
+            rate_composite[p] = add_pseudo(sym, &rate_composite[p], &rate_composite[k]);
+            momentum[p] = add6(sym, &momentum[p], &momentum[k]);
         }
     }
+    let half = Rational::new(1, 2).expect("½");
     let mut rate_axes: Vec<Spatial> = Vec::with_capacity(nk);
     let mut f: Vec<Spatial> = Vec::with_capacity(nk);
     let mut r1: Vec<Spatial> = Vec::with_capacity(nk);
     let mut r2: Vec<Spatial> = Vec::with_capacity(nk);
     for k in 0..nk {
-        let sd = motion_cross(sym, &twists[k], &axes[k]);
+        // `Ṡ_k = v_k × S_k = v_parent × S_k` (`S_k × S_k = 0`), which is zero at a root.
+        let sd = match nodes[k].parent {
+            Some(p) => motion_cross(sym, &twists[p], &axes[k]),
+            None => Spatial::default(),
+        };
         let sd = share(sym, sd);
         let ic = SpatialInertia::from_pseudo(sym, &composite[k]);
         let ic_sd = ic.apply(sym, &sd);
-        let bc_s = apply6(sym, &coriolis_composite[k], &axes[k]);
+        let rate = SpatialInertia::from_pseudo(sym, &rate_composite[k]);
+        let rate_s = rate.apply(sym, &axes[k]);
+        let s_h = force_cross(sym, &axes[k], &momentum[k]);
         let mut fk: Spatial = Default::default();
+        let mut r2k: Spatial = Default::default();
         for i in 0..6 {
-            fk[i] = sym.add(&ic_sd[i], &bc_s[i]);
+            let plus = sym.add(&rate_s[i], &s_h[i]);
+            let plus = sym.scale(&plus, half);
+            fk[i] = sym.add(&ic_sd[i], &plus);
+            let minus = sym.sub(&rate_s[i], &s_h[i]);
+            r2k[i] = sym.scale(&minus, half);
         }
         f.push(share(sym, fk));
         r1.push(ic.apply(sym, &axes[k]));
-        r2.push(apply6_transposed(sym, &coriolis_composite[k], &axes[k]));
+        r2.push(share(sym, r2k));
         rate_axes.push(sd);
     }
     let identity_gradient = nodes.len() == n
