@@ -59,7 +59,7 @@ pub mod __private {
     pub use nalgebra;
 
     pub use crate::pairs::{coriolis_pairs, mass_pairs};
-    pub use crate::trig::sin_cos;
+    pub use crate::trig::{sin_cos, sin_cos_all};
 
     /// `a · b + c`, fused into one instruction with one rounding for `f64` where the target has
     /// FMA (`-C target-cpu=native` on any x86-64 since Haswell, or `x86-64-v3`) and `std`;

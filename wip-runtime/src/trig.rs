@@ -6,7 +6,9 @@
 //! the two polynomials are straight-line code the compiler interleaves with the caller's, 22–28 ns
 //! in the same loop. In the generated functions the first version gained only about a tenth,
 //! because its polynomials stayed out-of-line calls there (see [`estrin8`]); written out, G took
-//! 0.42–0.78 of the time (the README's comparison with Pinocchio).
+//! 0.42–0.78 of the time (the README's comparison with Pinocchio). The generated functions now
+//! take the sines and cosines of all their joint angles from one [`sin_cos_all`], whose loop
+//! the compiler vectorises, each result bit for bit the same as [`sin_cos_f64`]'s.
 //!
 //! Method (Cody and Waite, *Software Manual for the Elementary Functions*, 1980, ch. 8): with
 //! `k` the integer nearest `x · 2/π`, `r = x − k π/2` lies in `[−π/4, π/4]`, computed as
@@ -97,20 +99,10 @@ fn platform_sin_cos(x: f64) -> (f64, f64) {
     <f64 as nalgebra::ComplexField>::sin_cos(x)
 }
 
-/// `(sin x, cos x)`.
-///
-/// Inlined only in builds without debug assertions (release): its 45 operations at each of the
-/// thousands of call sites in a test build at opt-level 1 cost a clean `cargo test` about a
-/// minute of compiling `wip-models` (its test build took 165 s inlined, 118 s out of line), for
-/// tests that run in seconds.
-#[cfg_attr(not(debug_assertions), inline(always))]
-#[cfg_attr(debug_assertions, inline(never))]
-pub fn sin_cos_f64(x: f64) -> (f64, f64) {
-    let magnitude = f64::from_bits(x.to_bits() & !(1 << 63));
-    // NaN fails the comparison too.
-    if magnitude.is_nan() || magnitude > REDUCED_RANGE {
-        return platform_sin_cos(x);
-    }
+/// `(sin x, cos x)` for `|x| ≤ REDUCED_RANGE`, without a branch: the quadrant's swap and signs are
+/// bit selections, so a loop of these (in [`sin_cos_f64_all`]) vectorises.
+#[inline(always)]
+fn reduced(x: f64) -> (f64, f64) {
     let shifted = x * core::f64::consts::FRAC_2_PI + ROUNDER;
     let quadrant = shifted.to_bits() & 3;
     let k = shifted - ROUNDER;
@@ -120,9 +112,53 @@ pub fn sin_cos_f64(x: f64) -> (f64, f64) {
     let s = madd(r * z, estrin8(z, z2, z4, &SIN), r);
     let c = madd(z2, estrin7(z, z2, z4, &COS), madd(-0.5, z, 1.0));
     // Quadrant 1: (cos r, −sin r); 2: (−sin r, −cos r); 3: (−cos r, sin r).
-    let (a, b) = if quadrant & 1 == 0 { (s, c) } else { (c, s) };
-    let sin = f64::from_bits(a.to_bits() ^ ((quadrant & 2) << 62));
-    let cos = f64::from_bits(b.to_bits() ^ (((quadrant + 1) & 2) << 62));
+    let swap = 0u64.wrapping_sub(quadrant & 1);
+    let (sb, cb) = (s.to_bits(), c.to_bits());
+    let (a, b) = ((sb & !swap) | (cb & swap), (cb & !swap) | (sb & swap));
+    let sin = f64::from_bits(a ^ ((quadrant & 2) << 62));
+    let cos = f64::from_bits(b ^ (((quadrant + 1) & 2) << 62));
+    (sin, cos)
+}
+
+/// Whether the reduction covers `x` (NaN fails the comparison too).
+#[inline(always)]
+fn in_range(x: f64) -> bool {
+    f64::from_bits(x.to_bits() & !(1 << 63)) <= REDUCED_RANGE
+}
+
+/// `(sin x, cos x)`.
+///
+/// Inlined only in builds without debug assertions (release): its 45 operations at each of the
+/// thousands of call sites in a test build at opt-level 1 cost a clean `cargo test` about a
+/// minute of compiling `wip-models` (its test build took 165 s inlined, 118 s out of line), for
+/// tests that run in seconds.
+#[cfg_attr(not(debug_assertions), inline(always))]
+#[cfg_attr(debug_assertions, inline(never))]
+pub fn sin_cos_f64(x: f64) -> (f64, f64) {
+    if !in_range(x) {
+        return platform_sin_cos(x);
+    }
+    reduced(x)
+}
+
+/// The sines and cosines of `K` angles, each exactly [`sin_cos_f64`]'s. Where every angle is in
+/// the reduction's range (one test for all of them) the reductions and polynomials run as one
+/// loop, which the compiler vectorises: 30 angles took 0.38–0.50 of the time of 30 inlined
+/// [`sin_cos_f64`]s at `-C target-cpu=native` (four lanes, fused multiply-adds) and 0.68–0.80 at
+/// rustc's default x86-64 target (two lanes), medians of 21 batches in a loop of their own.
+#[cfg_attr(not(debug_assertions), inline)]
+#[cfg_attr(debug_assertions, inline(never))]
+pub fn sin_cos_f64_all<const K: usize>(x: &[f64; K]) -> ([f64; K], [f64; K]) {
+    let (mut sin, mut cos) = ([0.0; K], [0.0; K]);
+    if x.iter().fold(true, |all, &v| all & in_range(v)) {
+        for i in 0..K {
+            (sin[i], cos[i]) = reduced(x[i]);
+        }
+    } else {
+        for i in 0..K {
+            (sin[i], cos[i]) = sin_cos_f64(x[i]);
+        }
+    }
     (sin, cos)
 }
 
@@ -137,6 +173,25 @@ pub fn sin_cos<T: crate::Scalar>(x: T) -> (T, T) {
         }
     }
     <T as nalgebra::ComplexField>::sin_cos(x)
+}
+
+/// The sines and cosines of `K` angles, as [`sin_cos`] gives each: for `f64` by
+/// [`sin_cos_f64_all`], the scalar's own otherwise. The generated functions compute the sines
+/// and cosines of their joint angles with one call. The type test is resolved at compile time.
+#[inline(always)]
+pub fn sin_cos_all<T: crate::Scalar, const K: usize>(x: [T; K]) -> ([T; K], [T; K]) {
+    use core::any::Any;
+    if let Some(v) = (&x as &dyn Any).downcast_ref::<[f64; K]>() {
+        let both = sin_cos_f64_all(v);
+        if let Some(&(s, c)) = (&both as &dyn Any).downcast_ref::<([T; K], [T; K])>() {
+            return (s, c);
+        }
+    }
+    let (mut sin, mut cos) = (x, x);
+    for i in 0..K {
+        (sin[i], cos[i]) = <T as nalgebra::ComplexField>::sin_cos(x[i]);
+    }
+    (sin, cos)
 }
 
 /// `x` itself if `T` is `f64`: the type test is resolved at compile time, so the `f64` paths of
@@ -213,5 +268,40 @@ mod tests {
             (s - 0.5f32.sin()).abs() <= f32::EPSILON && (c - 0.5f32.cos()).abs() <= f32::EPSILON
         );
         assert_eq!(sin_cos(0.5f64), sin_cos_f64(0.5));
+    }
+
+    /// The batch gives each angle's `sin_cos_f64` to the bit, on the vector path (every angle in
+    /// range, all four quadrants, both signs, exact zeros) and on the per-angle path (one angle
+    /// out of range, or NaN, sends the whole batch there); other scalars get their own.
+    #[test]
+    fn the_batch_is_each_angle_s_own() {
+        let angles: [f64; 11] = [0.0, -0.0, 0.3, -1.2, 2.0, -2.9, 4.5, -5.5, 100.25, -7.0e4, 1.0e5];
+        let check = |x: &[f64; 11]| {
+            let (s, c) = sin_cos_f64_all(x);
+            for i in 0..11 {
+                let (es, ec) = sin_cos_f64(x[i]);
+                assert_eq!(
+                    (s[i].to_bits(), c[i].to_bits()),
+                    (es.to_bits(), ec.to_bits()),
+                    "angle {}",
+                    x[i]
+                );
+            }
+            let (gs, gc) = sin_cos_all(*x);
+            let bits = |v: [f64; 11]| v.map(f64::to_bits);
+            assert_eq!((bits(gs), bits(gc)), (bits(s), bits(c)));
+        };
+        check(&angles);
+        for odd in [3.0e5, f64::NAN, f64::INFINITY] {
+            let mut x = angles;
+            x[4] = odd;
+            check(&x);
+            let (s, c) = sin_cos_f64_all(&x);
+            let undefined = !odd.is_finite();
+            assert_eq!((s[4].is_nan(), c[4].is_nan()), (undefined, undefined));
+            assert_eq!(s[2], 0.3f64.sin(), "the others still exact on the per-angle path");
+        }
+        let (s, c) = sin_cos_all([0.5f32, -2.0]);
+        assert_eq!((s, c), ([0.5f32.sin(), (-2.0f32).sin()], [0.5f32.cos(), (-2.0f32).cos()]));
     }
 }

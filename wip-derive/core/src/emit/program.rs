@@ -2,7 +2,8 @@
 //!
 //! A short program is one `let` per instruction:
 //! ```text
-//! let (__wip_0, __wip_1) = sin_cos(__wip_q[1]); let __wip_2 = __wip_k[3] * __wip_1; …
+//! let (__wip_0, __wip_1) = sin_cos(__wip_q[1]);   // from 8 angles: let ([s…], [c…]) = sin_cos_all([…]);
+//! let __wip_2 = __wip_k[3] * __wip_1; …
 //! ```
 //! Every `let` opens a lexical scope nested in the previous one, and LLVM's debug-info emitter
 //! recurses once per scope (llvm/llvm-project#92724: rustc overflows its stack on functions of a
@@ -27,6 +28,14 @@ use super::segments::{worth_splitting, Store, Stores};
 
 /// Programs longer than this are written by dependency level.
 pub const GROUPED_FROM: usize = 1000;
+
+/// The fewest sines and cosines of inputs computed by one `sin_cos_all`. In an interleaved A/B
+/// of the Pinocchio comparison binaries (12 rounds × 15 batches, `-C target-cpu=native`) the
+/// batch took 0.67–0.78 of G's time for the 10- to 30-link chains and 0.81 of the 10-link M's,
+/// and the functions of the PUMA 560 and the 6-link chain (five or six angles) 0.94–1.20: there
+/// the loop's remainder and the wait for the whole batch cost what the lanes save, and the
+/// inlined calls overlap with the first products.
+pub const BATCHED_ANGLES: usize = 8;
 
 /// Most bindings in one tuple `let`.
 pub const BINDINGS_PER_LET: usize = 64;
@@ -175,8 +184,35 @@ impl Render<'_> {
         }
     }
 
-    /// A program as statements (see the module docs for the two layouts).
+    /// A program as statements (see the module docs for the two layouts). Where it takes the
+    /// sines and cosines of [`BATCHED_ANGLES`] or more of its inputs (joint angles, constant
+    /// angles), they come first, from one `sin_cos_all` call: a loop the compiler vectorises,
+    /// where one inlined `sin_cos` each is a chain of some 45 dependent operations per angle.
     pub fn instrs(&self, instrs: &[Instr]) -> TokenStream {
+        let of_inputs =
+            |i: &Instr| matches!(i, Instr::SinCos { arg, .. } if !matches!(arg, Operand::Local(_)));
+        let angles: Vec<&Instr> = instrs.iter().filter(|i| of_inputs(i)).collect();
+        if angles.len() < BATCHED_ANGLES {
+            return self.statements(instrs);
+        }
+        let (mut sines, mut cosines, mut args) = (Vec::new(), Vec::new(), Vec::new());
+        for i in &angles {
+            if let Instr::SinCos { sin, cos, arg } = i {
+                sines.push(local(*sin));
+                cosines.push(local(*cos));
+                args.push(self.operand(*arg));
+            }
+        }
+        let rest: Vec<Instr> = instrs.iter().filter(|i| !of_inputs(i)).cloned().collect();
+        let mut out = quote! {
+            let ([#(#sines),*], [#(#cosines),*]) =
+                ::wip_runtime::__private::sin_cos_all::<T, _>([#(#args),*]);
+        };
+        out.extend(self.statements(&rest));
+        out
+    }
+
+    fn statements(&self, instrs: &[Instr]) -> TokenStream {
         if instrs.len() <= GROUPED_FROM {
             let mut out = TokenStream::new();
             for i in instrs {
