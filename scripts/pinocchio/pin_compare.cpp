@@ -322,8 +322,53 @@ static void time(const std::string & dir, int batches, const std::string & name)
   });
 }
 
+// Calls one quantity `calls` times over the pool and nothing else: cachegrind.sh counts the
+// instructions and cache misses of `repeat … 0` and `repeat … calls` and takes the difference.
+static void repeat(
+  const std::string & dir, const std::string & name, const std::string & quantity, long calls)
+{
+  Built b = build(dir, name);
+  pin::Model no_gravity = b.model;
+  no_gravity.gravity.setZero();
+  pin::Data data(b.model), data0(no_gravity);
+  std::vector<State> pool = read_states(dir, b);
+  const pin::Model & m = b.model;
+  auto run = [&](auto f) {
+    double acc = 0;
+    for (long i = 0; i < calls; ++i)
+      acc += f(pool[(size_t)i % pool.size()]);
+    sink = acc;
+  };
+  if (quantity == "M")
+    run([&](const State & s) {
+      pin::crba(m, data, s.q);
+      symmetrize(data.M);
+      return data.M(0, 0);
+    });
+  else if (quantity == "nle")
+    run([&](const State & s) { return pin::nonLinearEffects(m, data, s.q, s.v)[0]; });
+  else if (quantity == "C")
+    run([&](const State & s) { return pin::computeCoriolisMatrix(m, data, s.q, s.v)(0, 0); });
+  else if (quantity == "G")
+    run([&](const State & s) { return pin::computeGeneralizedGravity(m, data, s.q)[0]; });
+  else if (quantity == "cv")
+    run([&](const State & s) { return pin::nonLinearEffects(no_gravity, data0, s.q, s.v)[0]; });
+  else if (quantity == "fd")
+    run([&](const State & s) { return pin::aba(m, data, s.q, s.v, s.tau)[0]; });
+  else
+  {
+    std::cerr << "quantity: one of M, nle, C, G, cv, fd\n";
+    std::exit(2);
+  }
+}
+
 int main(int argc, char ** argv)
 {
+  if (argc == 6 && std::string(argv[1]) == "repeat")
+  {
+    repeat(argv[2], argv[3], argv[4], std::atol(argv[5]));
+    return 0;
+  }
   if (argc >= 4 && std::string(argv[1]) == "check")
   {
     for (int i = 3; i < argc; ++i)
@@ -337,6 +382,7 @@ int main(int argc, char ** argv)
       time(argv[2], batches, argv[i]);
     return 0;
   }
-  std::cerr << "usage: pin_compare check <dir> <Model>... | time <dir> <batches> <Model>...\n";
+  std::cerr << "usage: pin_compare check <dir> <Model>... | time <dir> <batches> <Model>... | "
+               "repeat <dir> <Model> <quantity> <calls>\n";
   return 2;
 }

@@ -4,7 +4,11 @@
 //! - `dump <dir>`: for each model writes the description Pinocchio builds its model from, the
 //!   state pool both sides time, and our results at the first states for the equality check;
 //! - `time <batches>`: times our generated functions over the same pool;
-//! - `counts`: prints each model's [`Model::OPERATION_COUNTS`].
+//! - `counts`: prints each model's [`Model::OPERATION_COUNTS`];
+//! - `repeat <model> <quantity> <calls>`: calls one function `calls` times over the pool and
+//!   nothing else, for counters that are exact where the timers are noisy: `valgrind
+//!   --tool=cachegrind` of `repeat … 0` and `repeat … 1000` gives the instructions and cache
+//!   misses of 1000 calls by difference (`scripts/pinocchio/cachegrind.sh`).
 //!
 //! The description is read from the model itself, so both sides see the same physical system:
 //! the links and their elementary transforms ([`Mechanism::LINKS`]), each factor's argument from
@@ -37,7 +41,7 @@ use std::time::Instant;
 
 use wip_models::{Puma560, SpatialChain6};
 use wip_runtime::nalgebra::{Cholesky, Matrix4, SMatrix, SVector};
-use wip_runtime::{ElementaryKind, FrameArgument, Model, Prepared};
+use wip_runtime::{ElementaryKind, FrameArgument, Mechanism, Model, Prepared};
 use wip_tests::{Rng, SampleVector};
 
 include!(concat!(env!("OUT_DIR"), "/chains.rs"));
@@ -227,6 +231,34 @@ fn time<M: Model<N> + Default, const N: usize>(batches: usize) {
     });
 }
 
+/// Calls `quantity` of `M` `calls` times, cycling over the pool, if `model` is `M`.
+fn repeat<M: Model<N> + Default, const N: usize>(model: &str, quantity: &str, calls: usize) {
+    if model != M::NAME {
+        return;
+    }
+    let p = black_box(M::default().prepare::<f64>());
+    let states = pool::<N>();
+    let call = |s: &State<N>| -> f64 {
+        match quantity {
+            "M" => p.mass_matrix(&s.q)[(0, 0)],
+            "nle" => p.nonlinear_effects(&s.q, &s.qd)[0],
+            "C" => p.coriolis_matrix(&s.q, &s.qd)[(0, 0)],
+            "G" => p.gravity(&s.q)[0],
+            "cv" => p.coriolis_vector(&s.q, &s.qd)[0],
+            "fd" => p.forward_dynamics(&s.q, &s.qd, &s.tau)[0],
+            _ => {
+                eprintln!("quantity: one of M, nle, C, G, cv, fd");
+                std::process::exit(2);
+            }
+        }
+    };
+    let mut total = 0.0;
+    for i in 0..calls {
+        total += black_box(call(black_box(&states[i % states.len()])));
+    }
+    println!("repeat\t{model}\t{quantity}\t{calls}\t{total}");
+}
+
 fn counts<M: Model<N>, const N: usize>() {
     for (function, [mul, add, div, sin_cos]) in M::OPERATION_COUNTS {
         println!("counts\t{}\t{function}\t{mul}\t{add}\t{div}\t{sin_cos}", M::NAME);
@@ -257,8 +289,26 @@ fn main() {
             for_each_model!(time(batches));
         }
         ["counts"] => for_each_model!(counts()),
+        ["repeat", model, quantity, calls] => {
+            let calls = calls.parse().expect("calls: a non-negative integer");
+            let models = [
+                <Puma560 as Mechanism<6>>::NAME,
+                <SpatialChain6 as Mechanism<6>>::NAME,
+                <Chain10 as Mechanism<10>>::NAME,
+                <Chain20 as Mechanism<20>>::NAME,
+                <Chain30 as Mechanism<30>>::NAME,
+            ];
+            if !models.contains(&model) {
+                eprintln!("model: one of {}", models.join(", "));
+                std::process::exit(2);
+            }
+            for_each_model!(repeat(model, quantity, calls));
+        }
         _ => {
-            eprintln!("usage: pinocchio_compare dump <dir> | time <batches> | counts");
+            eprintln!(
+                "usage: pinocchio_compare dump <dir> | time <batches> | counts | repeat <model> \
+                 <quantity> <calls>"
+            );
             std::process::exit(2);
         }
     }
