@@ -29,11 +29,12 @@ macro_rules! chain {
             assert_agrees(&model, $samples, 700 + $n, REFERENCE);
             structure(&model, $samples, 3.0, 800 + $n).assert_ok(stringify!($ty), EXACT, FD);
             crate::random_trees::check_regressor(&model, stringify!($ty), 900 + $n);
-            // Past the closed forms, C is the recursion's, and from 12 links of this chain its
-            // pairs go through the loop of `wip_runtime::__private::coriolis_pairs`.
+            // Past the closed forms, C is the recursion's, and at 12 links of this chain its
+            // inertias and pairs go through the loops of `wip_runtime::__private::coriolis_nodes`.
             assert!(
-                <$ty as Model<$n>>::EQUATIONS_TEXT
-                    .contains("coriolis_matrix (Christoffel-consistent recursion, pair loop)"),
+                <$ty as Model<$n>>::EQUATIONS_TEXT.contains(
+                    "coriolis_matrix (Christoffel-consistent recursion, node and pair loops)"
+                ),
                 "{}",
                 <$ty as Model<$n>>::EQUATIONS_TEXT.lines().last().unwrap_or_default()
             );

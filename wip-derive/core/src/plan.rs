@@ -29,12 +29,18 @@ pub enum Form {
     CompositeRigidBody,
     /// The symbolic Newton–Euler recursion.
     NewtonEuler,
+
     /// The symbolic Christoffel-consistent recursion of Echeandia and Wensing (2021).
     CoriolisRecursion,
     /// The same recursion's per-node vectors, their products in a loop over the node pairs.
     CoriolisPairLoop,
+    /// The same recursion from fewer symbolic per-node vectors, the dense rest in loops over
+    /// the nodes, then the pair loop.
+    CoriolisNodeLoop,
     /// Composite rigid bodies in ground coordinates, the products in a loop over the pairs.
     CompositeRigidBodyPairLoop,
+    /// The same from the nodes' kinematics, the inertias in a loop over the nodes.
+    CompositeRigidBodyNodeLoop,
     /// The symbolic articulated-body recursion (Featherstone 2008, §7.3).
     ArticulatedBody,
     /// A reduced function with S(q) substituted into the expanded closed forms.
@@ -54,7 +60,11 @@ impl Form {
             Form::NewtonEuler => "Newton-Euler recursion",
             Form::CoriolisRecursion => "Christoffel-consistent recursion",
             Form::CoriolisPairLoop => "Christoffel-consistent recursion, pair loop",
+            Form::CoriolisNodeLoop => "Christoffel-consistent recursion, node and pair loops",
             Form::CompositeRigidBodyPairLoop => "composite-rigid-body recursion, pair loop",
+            Form::CompositeRigidBodyNodeLoop => {
+                "composite-rigid-body recursion, node and pair loops"
+            }
             Form::ArticulatedBody => "articulated-body recursion",
             Form::Expanded => "expanded closed form",
             Form::Composed => "composed from other generated functions",
@@ -170,6 +180,10 @@ pub enum PairKernel {
     Coriolis,
     /// `mass_pairs`, of the two vectors `[S, I^C S]`.
     Mass,
+    /// `coriolis_nodes`, of the seven vectors `[S, Ṡ, V, R₀₁, R₂p, Σ, (h, m)]`.
+    CoriolisNodes,
+    /// `mass_nodes`, of the five vectors `[S, R₀₁, R₂p, Σ, (h, m)]`.
+    MassNodes,
 }
 
 impl PairKernel {
@@ -177,7 +191,9 @@ impl PairKernel {
     pub fn vectors(self) -> usize {
         match self {
             PairKernel::Coriolis => 5,
+            PairKernel::CoriolisNodes => 7,
             PairKernel::Mass => 2,
+            PairKernel::MassNodes => 5,
         }
     }
 }
@@ -313,6 +329,15 @@ impl Plan {
 /// chain and loops from 12, and loops M from about 25.
 const LOOP_OVERHEAD: usize = 40;
 
+/// What each of `coriolis_nodes`' two loops over the nodes costs beyond its operations: its
+/// set-up and its scalar remainder (the loops run four nodes at a time). Calibrated on an
+/// interleaved A/B of the Pinocchio comparison binary (16 rounds, `-C target-cpu=native`)
+/// against the forms chosen before: at figures of merit 2402 against 2408 (the PUMA 560's
+/// six nodes) the node loops took 1.07 of the recursion's time, at 2683 against 2874 (the
+/// 6-link chain) 0.98, at 4954 against 5972 (10 links) 0.90, and 0.57 and 0.50 for the 20- and
+/// 30-link chains; with 150 per loop the plan keeps the recursion for the first two.
+const NODE_LOOP_SETUP: usize = 150;
+
 /// A candidate program: instructions, outputs, counts, and the constants table it leaves.
 struct Candidate {
     form: Form,
@@ -323,6 +348,8 @@ struct Candidate {
     looped: OpCount,
     /// The rows of that loop (one per node), each with its set-up and remainder.
     loop_rows: usize,
+    /// Further fixed costs of the loops (their set-up), in [`OpCount::cost`]'s units.
+    loop_setup: usize,
     consts: ConstTable,
     independent_from: Option<usize>,
 }
@@ -330,11 +357,12 @@ struct Candidate {
 impl Candidate {
     /// The figure of merit [`choose`] compares: [`OpCount::cost`], with the operations of a
     /// vectorised loop at half price, for the two `f64` lanes of SSE2, the least an x86-64 or
-    /// AArch64 target has, plus [`LOOP_OVERHEAD`] for each of its rows.
+    /// AArch64 target has, plus [`LOOP_OVERHEAD`] for each of its rows and the loops' set-up ([`NODE_LOOP_SETUP`]).
     fn cost(&self) -> usize {
         self.ops.cost() - self.looped.cost()
             + self.looped.cost().div_ceil(2)
             + LOOP_OVERHEAD * self.loop_rows
+            + self.loop_setup
     }
 
     fn into_plan(
@@ -386,6 +414,7 @@ fn candidate(
         ops,
         looped: OpCount::default(),
         loop_rows: 0,
+        loop_setup: 0,
         consts: table,
         independent_from,
     }
@@ -449,6 +478,41 @@ fn pair_vectors(
         }
     }
     Output::PairLoop { kernel, n: ends.len(), entries, ends: ends.to_vec() }
+}
+
+/// M or C from per-node kinematics and node-frame inertias (`dynamics::coriolis::CoriolisNodes`,
+/// `MassNodes`): the vectors scheduled into the program, the loops over the nodes and the pairs
+/// counted as `wip_runtime::__private::coriolis_nodes` and `mass_nodes` are written.
+fn node_loop_candidate(
+    sym: &Sym,
+    consts: &ConstTable,
+    kernel: PairKernel,
+    vectors: &[Vec<[Poly; 6]>],
+    ends: &[usize],
+) -> Candidate {
+    use crate::dynamics::coriolis::{CORIOLIS_NODE_OPS, MASS_NODE_OPS};
+    let form = match kernel {
+        PairKernel::MassNodes => Form::CompositeRigidBodyNodeLoop,
+        _ => Form::CoriolisNodeLoop,
+    };
+    let mut c = candidate(sym, consts, form, None, |s| pair_vectors(s, kernel, vectors, ends));
+    let (diagonal, off) = pair_counts(ends);
+    // Per pair j < k of C three dense six-term dot products (C_jk, and C_kj's two), one on the
+    // diagonal; one per pair of M.
+    let ((mul, add), per_pair) = match kernel {
+        PairKernel::MassNodes => (MASS_NODE_OPS, 1),
+        _ => (CORIOLIS_NODE_OPS, 3),
+    };
+    c.looped = OpCount {
+        mul: 6 * diagonal + 6 * per_pair * off + mul * diagonal,
+        add: 5 * diagonal + (6 * per_pair - 1) * off + add * diagonal,
+        div: 0,
+        trig: 0,
+    };
+    c.loop_rows = diagonal;
+    c.loop_setup = 2 * NODE_LOOP_SETUP;
+    c.ops += c.looped;
+    c
 }
 
 /// A symmetric matrix: each entry of the upper triangle computed once, written to both.
@@ -612,6 +676,15 @@ pub fn plan(d: &Derived) -> Plan {
         c.ops += c.looped;
         candidates.push(c);
     }
+    if let Some(nodes) = &rec.mass_nodes {
+        candidates.push(node_loop_candidate(
+            sym,
+            &consts,
+            PairKernel::MassNodes,
+            &nodes.vectors,
+            &nodes.ends,
+        ));
+    }
     choose(&mut plan, &mut consts, Trait::Model, "mass_matrix", candidates);
 
     // C q̇ + G: Christoffel symbols plus ∂P/∂q, or Newton–Euler.
@@ -648,6 +721,15 @@ pub fn plan(d: &Derived) -> Plan {
         c.loop_rows = diagonal;
         c.ops += c.looped;
         candidates.push(c);
+    }
+    if let Some(nodes) = &rec.coriolis_nodes {
+        candidates.push(node_loop_candidate(
+            sym,
+            &consts,
+            PairKernel::CoriolisNodes,
+            &nodes.vectors,
+            &nodes.ends,
+        ));
     }
     choose(&mut plan, &mut consts, Trait::Model, "coriolis_matrix", candidates);
 

@@ -10,7 +10,7 @@
 
 use wip_derive_core::check::from_derive_input;
 use wip_derive_core::dynamics::{derive, Derived};
-use wip_derive_core::plan::{plan, sparse_factorization, Body, Form, Plan};
+use wip_derive_core::plan::{plan, sparse_factorization, Body, Form, Output, Plan};
 use wip_derive_core::schedule::count_ops;
 use wip_derive_core::sym::eval::Env;
 use wip_rng::Rng;
@@ -150,8 +150,12 @@ fn every_function_is_planned_and_counted(name: &str, p: &Plan) {
         assert!(p.get(f).is_some(), "{name}: no plan for {f}");
     }
     for f in &p.functions {
-        if let Body::Program { instrs, .. } = &f.body {
-            if !f.name.contains("regressor") {
+        if let Body::Program { instrs, output, .. } = &f.body {
+            if matches!(output, Output::PairLoop { .. }) {
+                // The loops' operations (over the nodes and the pairs) come on top.
+                let own = count_ops(instrs);
+                assert!(own.mul < f.ops.mul && own.add < f.ops.add, "{name}: {}", f.name);
+            } else if !f.name.contains("regressor") {
                 assert_eq!(count_ops(instrs), f.ops, "{name}: {}", f.name);
             }
         }

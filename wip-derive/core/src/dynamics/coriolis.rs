@@ -79,6 +79,27 @@ fn share(sym: &mut Sym, v: Spatial) -> Spatial {
     v.map(|p| sym.share(p))
 }
 
+/// A pose `[R p; 0 1]` as two 6-vectors, `[R_00, R_01, R_02, R_10, R_11, R_12]` and
+/// `[R_20, R_21, R_22, p_x, p_y, p_z]`.
+fn pose_vectors(t: &Transform) -> [[Poly; 6]; 2] {
+    let [r0, r1, r2] = &t.r;
+    let [a, b, c] = r0.clone();
+    let [d, e, f] = r1.clone();
+    let [g, h, i] = r2.clone();
+    let [x, y, z] = t.p.clone();
+    [[a, b, c, d, e, f], [g, h, i, x, y, z]]
+}
+
+/// A pseudo-inertia's second moments `[xx, yy, zz, xy, xz, yz]`.
+fn second_moments(j: &&PseudoInertia) -> [Poly; 6] {
+    [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)].map(|(a, b)| j[a][b].clone())
+}
+
+/// A pseudo-inertia's first moment and mass `[h_x, h_y, h_z, m, 0, 0]`.
+fn first_moment_and_mass(j: &&PseudoInertia) -> [Poly; 6] {
+    [j[0][3].clone(), j[1][3].clone(), j[2][3].clone(), j[3][3].clone(), Poly::zero(), Poly::zero()]
+}
+
 /// `J̇ = Ω J + J Ωᵀ`, `Ω = [ω× v; 0 0]`: the rate of a ground pseudo-inertia whose points move
 /// with the twist `[ω; v]` (`ṙ = ω × r + v`), so that its spatial inertia's rate is
 /// `İ = v ×* I − I v×`.
@@ -153,6 +174,47 @@ pub struct CoriolisPairs {
     pub ends: Vec<usize>,
 }
 
+/// The same C from fewer symbolic vectors: `[S, Ṡ, V, R₀₁, R₂p, Σ, (h, m)]` per node, the
+/// kinematics in ground coordinates (axis, its rate, the twist; the node frame's pose
+/// `[R p; 0 1]` as `[R_00, R_01, R_02, R_10, R_11, R_12]` and `[R_20, R_21, R_22, p_x, p_y, p_z]`)
+/// and, in the node frame, the pseudo-inertia of the bodies the node carries (second moments
+/// `[xx, yy, zz, xy, xz, yz]`, first moment and mass `[h_x, h_y, h_z, m, 0, 0]`). The
+/// kinematics are where the model's structure folds most of the work. The rest (ground
+/// pseudo-inertias, their rates, momenta, subtree sums, `F`, `I^C S`, `B^{Cᵀ} S`) is the same
+/// dense arithmetic at every node, and `wip_runtime::__private::coriolis_nodes` does it in loops
+/// over the nodes, in code whose size does not grow with the tree, before the pair products.
+#[derive(Clone, Debug)]
+pub struct CoriolisNodes {
+    /// `[S, Ṡ, V, R₀₁, R₂p, Σ, (h, m)]`, each one 6-vector per node.
+    pub vectors: [Vec<[Poly; 6]>; 7],
+    /// Node j's descendants are the nodes `j + 1 .. ends[j]`.
+    pub ends: Vec<usize>,
+}
+
+/// M from `[S, R₀₁, R₂p, Σ, (h, m)]` per node (as for [`CoriolisNodes`]): the ground
+/// pseudo-inertias, their subtree sums and `I^C S` in `wip_runtime::__private::mass_nodes`' loop
+/// over the nodes, then the pair products.
+#[derive(Clone, Debug)]
+pub struct MassNodes {
+    /// `[S, R₀₁, R₂p, Σ, (h, m)]`, each one 6-vector per node.
+    pub vectors: [Vec<[Poly; 6]>; 5],
+    /// Node j's descendants are the nodes `j + 1 .. ends[j]`.
+    pub ends: Vec<usize>,
+}
+
+/// The multiplications and additions `wip_runtime::__private::coriolis_nodes` does per node
+/// before the pair products, as its loops are written (a `mul_add` is one of each): the ground
+/// pseudo-inertia `T J Tᵀ` (69 and 51: `R Σ` 27 and 18, `(R Σ) Rᵀ` 18 and 12, `R h` 9 and 6,
+/// `h_g` 3 and 3, the cross terms 12 and 12); its rate (36 and 30) and the momentum (24 and
+/// 23); the 25 subtree sums; `I^C Ṡ` (24 and 23), `I^C S` (24 and 18), `İ^C S` (21 and 20),
+/// `S ×* h^C` (18 and 12), `F` and `B^{Cᵀ} S` (12 and 18).
+pub const CORIOLIS_NODE_OPS: (usize, usize) =
+    (69 + 36 + 24 + 24 + 24 + 21 + 18 + 12, 51 + 30 + 23 + 25 + 23 + 18 + 20 + 12 + 18);
+
+/// The same for `wip_runtime::__private::mass_nodes`: the ground pseudo-inertia (69 and 51),
+/// the 10 subtree sums, and `I^C S` (24 and 23).
+pub const MASS_NODE_OPS: (usize, usize) = (69 + 24, 51 + 10 + 23);
+
 /// M(q) in the same pair form, from two of those vectors: `M_jk = M_kj = S_jᵀ (I^C S)_k` for `j`
 /// an ancestor of or equal to `k` (the composite-rigid-body M in ground coordinates).
 #[derive(Clone, Debug)]
@@ -161,6 +223,14 @@ pub struct MassPairs {
     pub vectors: [Vec<[Poly; 6]>; 2],
     /// Node j's descendants are the nodes `j + 1 .. ends[j]`.
     pub ends: Vec<usize>,
+}
+
+/// The forms of M and C from per-node vectors, for trees that admit them.
+pub(super) struct PairForms {
+    pub(super) coriolis_pairs: CoriolisPairs,
+    pub(super) mass_pairs: MassPairs,
+    pub(super) coriolis_nodes: CoriolisNodes,
+    pub(super) mass_nodes: MassNodes,
 }
 
 /// Each node's end of subtree, where every subtree is a run of consecutive nodes after its root
@@ -200,7 +270,7 @@ pub(super) fn coriolis_matrix(
     sym: &mut Sym,
     nodes: &[Node],
     n: usize,
-) -> (Vec<Vec<Poly>>, Option<(CoriolisPairs, MassPairs)>) {
+) -> (Vec<Vec<Poly>>, Option<PairForms>) {
     let nk = nodes.len();
     // Ground poses, axes, twists and inertias of the nodes.
     let mut world: Vec<Transform> = Vec::with_capacity(nk);
@@ -245,6 +315,8 @@ pub(super) fn coriolis_matrix(
     // `B^C = Σ B(I_i, v_i)` is fixed by the sums `İ^C` (a pseudo-inertia rate, 9 numbers) and
     // `h^C` (6), and `B^C S = ½ (İ^C S + S ×* h^C)`, `B^{Cᵀ} S = ½ (İ^C S − S ×* h^C)`: no
     // 6×6 matrix is formed or summed.
+    let poses: Vec<[[Poly; 6]; 2]> = world.iter().map(pose_vectors).collect();
+    let local: Vec<&PseudoInertia> = nodes.iter().map(|n| &n.inertia).collect();
     let mut composite = ground_inertia;
     let mut rate_composite: Vec<PseudoInertia> = Vec::with_capacity(nk);
     let mut momentum: Vec<Spatial> = Vec::with_capacity(nk);
@@ -302,13 +374,42 @@ pub(super) fn coriolis_matrix(
             })
         });
     let pairs = match (identity_gradient, contiguous_subtrees(nodes)) {
-        (true, Some(ends)) => Some((
-            CoriolisPairs {
-                vectors: [axes.clone(), rate_axes.clone(), f.clone(), r1.clone(), r2.clone()],
-                ends: ends.clone(),
-            },
-            MassPairs { vectors: [axes.clone(), r1.clone()], ends },
-        )),
+        (true, Some(ends)) => {
+            let family = |f: fn(&[[Poly; 6]; 2]) -> [Poly; 6]| poses.iter().map(f).collect();
+            let (pose_a, pose_b): (Vec<_>, Vec<_>) =
+                (family(|p| p[0].clone()), family(|p| p[1].clone()));
+            let sigma: Vec<_> = local.iter().map(second_moments).collect();
+            let moment: Vec<_> = local.iter().map(first_moment_and_mass).collect();
+            Some(PairForms {
+                coriolis_pairs: CoriolisPairs {
+                    vectors: [axes.clone(), rate_axes.clone(), f.clone(), r1.clone(), r2.clone()],
+                    ends: ends.clone(),
+                },
+                mass_pairs: MassPairs { vectors: [axes.clone(), r1.clone()], ends: ends.clone() },
+                coriolis_nodes: CoriolisNodes {
+                    vectors: [
+                        axes.clone(),
+                        rate_axes.clone(),
+                        twists.clone(),
+                        pose_a.clone(),
+                        pose_b.clone(),
+                        sigma.clone(),
+                        moment.clone(),
+                    ],
+                    ends: ends.clone(),
+                },
+                mass_nodes: MassNodes {
+                    vectors: [
+                        axes.clone(),
+                        pose_a.clone(),
+                        pose_b.clone(),
+                        sigma.clone(),
+                        moment.clone(),
+                    ],
+                    ends: ends.clone(),
+                },
+            })
+        }
         _ => None,
     };
     // Node space: C_a and, where some node's gradient depends on q, H.

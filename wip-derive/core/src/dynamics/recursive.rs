@@ -39,8 +39,12 @@ pub struct Recursive {
     pub coriolis_matrix: Vec<Vec<Poly>>,
     /// The same C as per-node vectors and a loop over node pairs, where the tree allows it.
     pub coriolis_pairs: Option<super::coriolis::CoriolisPairs>,
+    /// C from fewer per-node vectors, the dense rest in loops over the nodes and the pairs.
+    pub coriolis_nodes: Option<super::coriolis::CoriolisNodes>,
     /// M the same way, in ground coordinates.
     pub mass_pairs: Option<super::coriolis::MassPairs>,
+    /// M from fewer per-node vectors, the dense rest in loops over the nodes and the pairs.
+    pub mass_nodes: Option<super::coriolis::MassNodes>,
     /// `q̈(q, q̇, τ)` by the articulated-body algorithm of [`super::articulated`], the generalized
     /// forces τ_j being the velocity atoms `n + j`; `None` where it does not apply.
     pub forward_dynamics: Option<Vec<Poly>>,
@@ -316,7 +320,6 @@ pub fn recursive(
     let coriolis_vector = newton_euler(sym, &nodes, &inertias, &Default::default(), n);
     let gravity = gravity_by_first_moments(sym, &nodes, &inertias, gravity_vector, n);
     let (coriolis_matrix, pairs) = super::coriolis::coriolis_matrix(sym, &nodes, n);
-    let (coriolis_pairs, mass_pairs) = pairs.unzip();
     let forward_dynamics =
         super::articulated::forward_dynamics(sym, &nodes, &inertias, gravity_vector, n);
 
@@ -373,8 +376,10 @@ pub fn recursive(
         coriolis_vector,
         gravity,
         coriolis_matrix,
-        coriolis_pairs,
-        mass_pairs,
+        coriolis_pairs: pairs.as_ref().map(|p| p.coriolis_pairs.clone()),
+        coriolis_nodes: pairs.as_ref().map(|p| p.coriolis_nodes.clone()),
+        mass_pairs: pairs.as_ref().map(|p| p.mass_pairs.clone()),
+        mass_nodes: pairs.map(|p| p.mass_nodes),
         forward_dynamics,
     }
 }

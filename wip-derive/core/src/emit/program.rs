@@ -326,15 +326,26 @@ impl Render<'_> {
         if let Output::PairLoop { kernel, n, ends, .. } = output {
             let vectors = self.stored(instrs, output);
             let n = u(*n);
+            let ends_list = ends;
             let ends = ends.iter().map(|&e| u(e));
-            let kernel = match kernel {
-                PairKernel::Coriolis => quote!(coriolis_pairs),
-                PairKernel::Mass => quote!(mass_pairs),
+            let parents = parents_of(ends_list).into_iter().map(u);
+            let parents = quote!(&{
+                const __WIP_PARENTS: [usize; #n] = [#(#parents),*];
+                __WIP_PARENTS
+            });
+            let ends = quote!(&{
+                const __WIP_ENDS: [usize; #n] = [#(#ends),*];
+                __WIP_ENDS
+            });
+            let call = match kernel {
+                PairKernel::Coriolis => quote!(coriolis_pairs(&__wip_v, #ends)),
+                PairKernel::Mass => quote!(mass_pairs(&__wip_v, #ends)),
+                PairKernel::CoriolisNodes => quote!(coriolis_nodes(&__wip_v, #ends, #parents)),
+                PairKernel::MassNodes => quote!(mass_nodes(&__wip_v, #ends, #parents)),
             };
             return quote! {
-                const __WIP_ENDS: [usize; #n] = [#(#ends),*];
                 let __wip_v = { #vectors };
-                ::wip_runtime::__private::#kernel(&__wip_v, &__WIP_ENDS)
+                ::wip_runtime::__private::#call
             };
         }
         self.stored(instrs, output)
@@ -617,4 +628,10 @@ fn levels(instrs: &[Instr]) -> Vec<Vec<usize>> {
         out[level].push(index);
     }
     out
+}
+
+/// Each node's parent in a tree numbered depth first whose node j's descendants are
+/// `j + 1 .. ends[j]`: the nearest j before k whose run holds k, or k itself at a root.
+fn parents_of(ends: &[usize]) -> Vec<usize> {
+    (0..ends.len()).map(|k| (0..k).rev().find(|&j| ends[j] > k).unwrap_or(k)).collect()
 }
