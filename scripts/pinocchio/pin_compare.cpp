@@ -292,34 +292,66 @@ static void time_one(
   std::fflush(stdout);
 }
 
+static pin::Model without_gravity(pin::Model m)
+{
+  m.gravity.setZero();
+  return m;
+}
+
+// One model's Pinocchio side: the model, a copy without gravity (for C q̇), their data, the pool.
+struct Setup
+{
+  Built b;
+  pin::Model no_gravity;
+  pin::Data data, data0;
+  std::vector<State> pool;
+
+  Setup(const std::string & dir, const std::string & name)
+  : b(build(dir, name))
+  , no_gravity(without_gravity(b.model))
+  , data(b.model)
+  , data0(no_gravity)
+  , pool(read_states(dir, b))
+  {
+  }
+};
+
+static const char * const QUANTITIES[] = {"M", "nle", "C", "G", "cv", "fd"};
+
+// Calls `visit(f)` with the function that computes `quantity` at a state (its first entry, so
+// that nothing is optimised away); false for an unknown quantity.
+template<typename V>
+static bool with_quantity(Setup & u, const std::string & quantity, V visit)
+{
+  const pin::Model & m = u.b.model;
+  if (quantity == "M")
+    visit([&](const State & s) {
+      pin::crba(m, u.data, s.q);
+      symmetrize(u.data.M);
+      return u.data.M(0, 0);
+    });
+  else if (quantity == "nle")
+    visit([&](const State & s) { return pin::nonLinearEffects(m, u.data, s.q, s.v)[0]; });
+  else if (quantity == "C")
+    visit([&](const State & s) { return pin::computeCoriolisMatrix(m, u.data, s.q, s.v)(0, 0); });
+  else if (quantity == "G")
+    visit([&](const State & s) { return pin::computeGeneralizedGravity(m, u.data, s.q)[0]; });
+  else if (quantity == "cv")
+    visit([&](const State & s) {
+      return pin::nonLinearEffects(u.no_gravity, u.data0, s.q, s.v)[0];
+    });
+  else if (quantity == "fd")
+    visit([&](const State & s) { return pin::aba(m, u.data, s.q, s.v, s.tau)[0]; });
+  else
+    return false;
+  return true;
+}
+
 static void time(const std::string & dir, int batches, const std::string & name)
 {
-  Built b = build(dir, name);
-  pin::Model no_gravity = b.model;
-  no_gravity.gravity.setZero();
-  pin::Data data(b.model), data0(no_gravity);
-  std::vector<State> pool = read_states(dir, b);
-  const pin::Model & m = b.model;
-  time_one(name, "M", pool, batches, [&](const State & s) {
-    pin::crba(m, data, s.q);
-    symmetrize(data.M);
-    return data.M(0, 0);
-  });
-  time_one(name, "nle", pool, batches, [&](const State & s) {
-    return pin::nonLinearEffects(m, data, s.q, s.v)[0];
-  });
-  time_one(name, "C", pool, batches, [&](const State & s) {
-    return pin::computeCoriolisMatrix(m, data, s.q, s.v)(0, 0);
-  });
-  time_one(name, "G", pool, batches, [&](const State & s) {
-    return pin::computeGeneralizedGravity(m, data, s.q)[0];
-  });
-  time_one(name, "cv", pool, batches, [&](const State & s) {
-    return pin::nonLinearEffects(no_gravity, data0, s.q, s.v)[0];
-  });
-  time_one(name, "fd", pool, batches, [&](const State & s) {
-    return pin::aba(m, data, s.q, s.v, s.tau)[0];
-  });
+  Setup u(dir, name);
+  for (const char * q : QUANTITIES)
+    with_quantity(u, q, [&](auto f) { time_one(name, q, u.pool, batches, f); });
 }
 
 // Calls one quantity `calls` times over the pool and nothing else: cachegrind.sh counts the
@@ -327,35 +359,14 @@ static void time(const std::string & dir, int batches, const std::string & name)
 static void repeat(
   const std::string & dir, const std::string & name, const std::string & quantity, long calls)
 {
-  Built b = build(dir, name);
-  pin::Model no_gravity = b.model;
-  no_gravity.gravity.setZero();
-  pin::Data data(b.model), data0(no_gravity);
-  std::vector<State> pool = read_states(dir, b);
-  const pin::Model & m = b.model;
-  auto run = [&](auto f) {
+  Setup u(dir, name);
+  bool known = with_quantity(u, quantity, [&](auto f) {
     double acc = 0;
     for (long i = 0; i < calls; ++i)
-      acc += f(pool[(size_t)i % pool.size()]);
+      acc += f(u.pool[(size_t)i % u.pool.size()]);
     sink = acc;
-  };
-  if (quantity == "M")
-    run([&](const State & s) {
-      pin::crba(m, data, s.q);
-      symmetrize(data.M);
-      return data.M(0, 0);
-    });
-  else if (quantity == "nle")
-    run([&](const State & s) { return pin::nonLinearEffects(m, data, s.q, s.v)[0]; });
-  else if (quantity == "C")
-    run([&](const State & s) { return pin::computeCoriolisMatrix(m, data, s.q, s.v)(0, 0); });
-  else if (quantity == "G")
-    run([&](const State & s) { return pin::computeGeneralizedGravity(m, data, s.q)[0]; });
-  else if (quantity == "cv")
-    run([&](const State & s) { return pin::nonLinearEffects(no_gravity, data0, s.q, s.v)[0]; });
-  else if (quantity == "fd")
-    run([&](const State & s) { return pin::aba(m, data, s.q, s.v, s.tau)[0]; });
-  else
+  });
+  if (!known)
   {
     std::cerr << "quantity: one of M, nle, C, G, cv, fd\n";
     std::exit(2);
