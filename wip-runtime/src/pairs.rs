@@ -46,18 +46,19 @@ pub fn coriolis_pairs<T: Scalar, const N: usize>(
     ends: &[usize; N],
 ) -> SMatrix<T, N, N> {
     let [s, sd, f, a, b] = v;
-    pairs_of(s, sd, f, a, b, ends)
+    pairs_of::<T, N, N>(s, sd, f, a, b, ends)
 }
 
 /// Node `k`'s six numbers of a family stored component by component.
 type Family<T, const N: usize> = [[T; N]; 6];
 
-fn pairs_of<T: Scalar, const N: usize>(
-    s: &Family<T, N>,
-    sd: &Family<T, N>,
-    f: &Family<T, N>,
-    a: &Family<T, N>,
-    b: &Family<T, N>,
+/// [`coriolis_pairs`] of families stored for `P ≥ N` nodes (the rest padding).
+fn pairs_of<T: Scalar, const N: usize, const P: usize>(
+    s: &Family<T, P>,
+    sd: &Family<T, P>,
+    f: &Family<T, P>,
+    a: &Family<T, P>,
+    b: &Family<T, P>,
     ends: &[usize; N],
 ) -> SMatrix<T, N, N> {
     let mut out = SMatrix::<T, N, N>::zeros();
@@ -195,18 +196,24 @@ const SUMS: usize = 25;
 ///
 /// then the products of [`coriolis_pairs`]. `wip-derive`'s `dynamics::coriolis` derives the
 /// formulas (after Echeandia and Wensing 2021) and emits them symbolically where that is cheaper.
-pub fn coriolis_nodes<T: Scalar, const N: usize>(
-    v: &[Family<T, N>; 7],
+///
+/// The families may hold `P ≥ N` nodes: the generated code pads them with zeros to a multiple of
+/// four, so that the loops over the nodes run whole vectors, with no node left to a scalar
+/// remainder (a third of the work at 6 nodes); the padding is computed on (zeros, no division)
+/// and never read back.
+pub fn coriolis_nodes<T: Scalar, const N: usize, const P: usize>(
+    v: &[Family<T, P>; 7],
     ends: &[usize; N],
     parents: &[usize; N],
 ) -> SMatrix<T, N, N> {
+    const { assert!(P >= N, "the families hold every node") };
     let [s, sd, twist, pose_a, pose_b, local_sigma, local_moment] = v;
     let [sigma, moment] = ground_inertias([pose_a, pose_b], [local_sigma, local_moment]);
     let zero = nalgebra::zero::<T>();
     // sums[f][k]: Σ (0..6), first moment (6..9), mass (9), Σ̇ (10..16), its first moment
     // (16..19), h (19..25).
-    let mut sums = [[zero; N]; SUMS];
-    for k in 0..N {
+    let mut sums = [[zero; P]; SUMS];
+    for k in 0..P {
         let w = [twist[0][k], twist[1][k], twist[2][k]];
         let u = [twist[3][k], twist[4][k], twist[5][k]];
         let sg: [T; 6] = core::array::from_fn(|c| sigma[c][k]);
@@ -247,11 +254,11 @@ pub fn coriolis_nodes<T: Scalar, const N: usize>(
         }
     }
     sum_subtrees(&mut sums, parents);
-    let mut f = [[zero; N]; 6];
-    let mut a = [[zero; N]; 6];
-    let mut b = [[zero; N]; 6];
+    let mut f = [[zero; P]; 6];
+    let mut a = [[zero; P]; 6];
+    let mut b = [[zero; P]; 6];
     let half = nalgebra::convert::<f64, T>(0.5);
-    for k in 0..N {
+    for k in 0..P {
         let sum = |f: usize| sums[f][k];
         let sk: [T; 6] = core::array::from_fn(|c| s[c][k]);
         let sdk: [T; 6] = core::array::from_fn(|c| sd[c][k]);
@@ -281,8 +288,8 @@ pub fn coriolis_nodes<T: Scalar, const N: usize>(
 /// pass sums every subtree. A bad table (a parent not before its child) is skipped rather than
 /// indexed.
 #[inline(always)]
-fn sum_subtrees<T: Scalar, const N: usize, const F: usize>(
-    sums: &mut [[T; N]; F],
+fn sum_subtrees<T: Scalar, const N: usize, const P: usize, const F: usize>(
+    sums: &mut [[T; P]; F],
     parents: &[usize; N],
 ) {
     for k in (0..N).rev() {
@@ -297,17 +304,19 @@ fn sum_subtrees<T: Scalar, const N: usize, const F: usize>(
 
 /// `M` from the node vectors `v = [S, R₀₁, R₂p, Σ, (h, m)]` (as for [`coriolis_nodes`]): the
 /// ground pseudo-inertias of the nodes' bodies, their subtree sums `I^C` and `I^C S` in a loop
-/// over the nodes, then the products of [`mass_pairs`].
-pub fn mass_nodes<T: Scalar, const N: usize>(
-    v: &[Family<T, N>; 5],
+/// over the nodes, then the products of [`mass_pairs`]; padded families as for
+/// [`coriolis_nodes`].
+pub fn mass_nodes<T: Scalar, const N: usize, const P: usize>(
+    v: &[Family<T, P>; 5],
     ends: &[usize; N],
     parents: &[usize; N],
 ) -> SMatrix<T, N, N> {
+    const { assert!(P >= N, "the families hold every node") };
     let [s, pose_a, pose_b, local_sigma, local_moment] = v;
     let [sigma, moment] = ground_inertias([pose_a, pose_b], [local_sigma, local_moment]);
     let zero = nalgebra::zero::<T>();
-    let mut sums = [[zero; N]; 10];
-    for k in 0..N {
+    let mut sums = [[zero; P]; 10];
+    for k in 0..P {
         for c in 0..6 {
             sums[c][k] = sigma[c][k];
         }
@@ -316,8 +325,8 @@ pub fn mass_nodes<T: Scalar, const N: usize>(
         }
     }
     sum_subtrees(&mut sums, parents);
-    let mut a = [[zero; N]; 6];
-    for k in 0..N {
+    let mut a = [[zero; P]; 6];
+    for k in 0..P {
         let sg: [T; 6] = core::array::from_fn(|c| sums[c][k]);
         let h = [sums[6][k], sums[7][k], sums[8][k]];
         let sk: [T; 6] = core::array::from_fn(|c| s[c][k]);
@@ -337,12 +346,13 @@ pub fn mass_pairs<T: Scalar, const N: usize>(
     ends: &[usize; N],
 ) -> SMatrix<T, N, N> {
     let [s, a] = v;
-    mass_pairs_of(s, a, ends)
+    mass_pairs_of::<T, N, N>(s, a, ends)
 }
 
-fn mass_pairs_of<T: Scalar, const N: usize>(
-    s: &Family<T, N>,
-    a: &Family<T, N>,
+/// [`mass_pairs`] of families stored for `P ≥ N` nodes (the rest padding).
+fn mass_pairs_of<T: Scalar, const N: usize, const P: usize>(
+    s: &Family<T, P>,
+    a: &Family<T, P>,
     ends: &[usize; N],
 ) -> SMatrix<T, N, N> {
     let mut out = SMatrix::<T, N, N>::zeros();
@@ -518,6 +528,15 @@ mod tests {
                 );
             }
         }
+        // Families padded with zeros past the last node (as the generated code stores them, to
+        // a multiple of four) give the same matrices.
+        let pad = |f: &Family<f64, N>| -> Family<f64, 8> {
+            core::array::from_fn(|c| core::array::from_fn(|k| if k < N { f[c][k] } else { 0.0 }))
+        };
+        let padded = [s, sd, twists, &pose[0], &pose[1], &local[0], &local[1]].map(pad);
+        assert_eq!(coriolis_nodes(&padded, &ENDS, &PARENTS), c);
+        let [ps, _, _, pa, pb, pl, pm] = padded;
+        assert_eq!(mass_nodes(&[ps, pa, pb, pl, pm], &ENDS, &PARENTS), m);
         // The non-ancestor pairs are zero on both sides, and nothing else is.
         assert_eq!(expected.iter().filter(|x| **x == 0.0).count(), 8);
         assert_eq!(expected_m.iter().filter(|x| **x == 0.0).count(), 8);

@@ -187,6 +187,16 @@ pub enum PairKernel {
 }
 
 impl PairKernel {
+    /// How many nodes its families are stored for: the node kernels' families padded with zeros
+    /// to a multiple of four (the `f64` lanes of an AVX2 vector), so that their loops over the
+    /// nodes run whole vectors (`wip_runtime::__private::coriolis_nodes`).
+    pub fn stored_nodes(self, n: usize) -> usize {
+        match self {
+            PairKernel::CoriolisNodes | PairKernel::MassNodes => n.div_ceil(4) * 4,
+            PairKernel::Coriolis | PairKernel::Mass => n,
+        }
+    }
+
     /// How many vectors each node has.
     pub fn vectors(self) -> usize {
         match self {

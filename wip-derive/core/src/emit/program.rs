@@ -476,7 +476,7 @@ impl Render<'_> {
                 }
             }
             Output::PairLoop { kernel, n, entries, .. } => {
-                let (n, vectors) = (u(*n), u(kernel.vectors()));
+                let (n, vectors) = (u(kernel.stored_nodes(*n)), u(kernel.vectors()));
                 let items = entries.iter().map(|&(v, c, node, op)| {
                     let (x, v, c, node) = (self.operand(op), u(v), u(c), u(node));
                     store(quote!(__wip_out[#v][#c][#node] = #x;), op)
