@@ -1,28 +1,30 @@
 //! The O(n²) part of the generated Christoffel-consistent C(q, q̇) and of M(q) in their pair
 //! forms: the products of per-node vectors the generated code has computed (O(n) of them,
-//! symbolically specialised), in a loop the compiler vectorises. `wip-derive` documents the vectors
-//! (`dynamics::coriolis::CoriolisPairs`, after Echeandia and Wensing 2021).
+//! symbolically specialised), in loops the compiler vectorises; and, for the node forms, the
+//! dense per-node arithmetic before them (ground inertias, their rates, momenta, subtree sums) in
+//! loops over the nodes. `wip-derive` documents the vectors (`dynamics::coriolis::CoriolisPairs`,
+//! `CoriolisNodes`, `MassNodes`, after Echeandia and Wensing 2021).
 
 use nalgebra::SMatrix;
 
 use super::__private::mul_add;
 use crate::Scalar;
 
-/// `acc + Σ_c x_c ys_c[i]`, the terms added in order.
+/// `acc + Σ_c x_c ys_c[j]`, the terms added in order.
 #[inline(always)]
-fn add_dot<T: Scalar>(mut acc: T, x: &[T; 6], ys: &[&[T]; 6], i: usize) -> T {
+fn add_dot<T: Scalar, const P: usize>(mut acc: T, x: &[T; 6], ys: &[[T; P]; 6], j: usize) -> T {
     for c in 0..6 {
-        acc = mul_add(x[c], ys[c][i], acc);
+        acc = mul_add(x[c], ys[c][j], acc);
     }
     acc
 }
 
-/// `Σ_c x_c ys_c[i]`, from the first product on.
+/// `Σ_c x_c ys_c[j]`, from the first product on.
 #[inline(always)]
-fn dot<T: Scalar>(x: &[T; 6], ys: &[&[T]; 6], i: usize) -> T {
-    let mut acc = x[0] * ys[0][i];
+fn dot<T: Scalar, const P: usize>(x: &[T; 6], ys: &[[T; P]; 6], j: usize) -> T {
+    let mut acc = x[0] * ys[0][j];
     for c in 1..6 {
-        acc = mul_add(x[c], ys[c][i], acc);
+        acc = mul_add(x[c], ys[c][j], acc);
     }
     acc
 }
@@ -38,9 +40,12 @@ fn node<T: Scalar, const N: usize>(v: &[[T; N]; 6], j: usize) -> [T; 6] {
 /// `C_jk = S_jᵀ F_k` for `j ≤ k < ends[j]`, `C_kj = (I^C S)_kᵀ Ṡ_j + (B^{Cᵀ} S)_kᵀ S_j` for
 /// `j < k < ends[j]`, zero for pairs where neither node descends from the other.
 ///
-/// The vectors are stored component by component, so for a fixed j the products over k read
-/// consecutive numbers; each product adds its six terms in order through
-/// [`mul_add`](super::__private::mul_add), fused where the generated sums are.
+/// The result is written column by column (it is column-major), each column k in two runs: the
+/// rows j ≤ k (`C_jk = S_jᵀ F_k`, zero where j is not an ancestor of k) and the rows of k's
+/// descendants `k + 1 .. ends[k]`. The vectors are stored component by component, so both runs
+/// read and write consecutive numbers and vectorise, with no strided stores and no mirror; each
+/// product adds its six terms in order through [`mul_add`](super::__private::mul_add), fused
+/// where the generated sums are.
 pub fn coriolis_pairs<T: Scalar, const N: usize>(
     v: &[[[T; N]; 6]; 5],
     ends: &[usize; N],
@@ -61,30 +66,21 @@ fn pairs_of<T: Scalar, const N: usize, const P: usize>(
     b: &Family<T, P>,
     ends: &[usize; N],
 ) -> SMatrix<T, N, N> {
+    let zero = nalgebra::zero::<T>();
     let mut out = SMatrix::<T, N, N>::zeros();
-    let mut row = [nalgebra::zero::<T>(); N];
-    for j in 0..N {
-        // The generated table always has j < ends[j] <= N; clamping keeps a bad one in bounds.
-        let end = ends[j].clamp(j + 1, N);
-        let (sj, sdj) = (node(s, j), node(sd, j));
-
-        // Row j over the subtree: C_jk = S_j · F_k.
-        let fk: [&[T]; 6] = core::array::from_fn(|c| &f[c][j..end]);
-        let row = &mut row[..end - j];
-        for (i, r) in row.iter_mut().enumerate() {
-            *r = dot(&sj, &fk, i);
+    for k in 0..N {
+        let (sk, sdk, fk) = (node(s, k), node(sd, k), node(f, k));
+        let end = ends[k].clamp(k + 1, N);
+        let column = &mut out.as_mut_slice()[k * N..(k + 1) * N];
+        let (upper, lower) = column.split_at_mut(k + 1);
+        // Rows j ≤ k, the ancestors of k among them: C_jk = S_j · F_k.
+        for (j, o) in upper.iter_mut().enumerate() {
+            *o = if k < ends[j] { dot(&fk, s, j) } else { zero };
         }
-        for (i, &r) in row.iter().enumerate() {
-            out[(j, j + i)] = r;
-        }
-
-        // Column j below the diagonal: C_kj = (I^C S)_k · Ṡ_j + (B^{Cᵀ} S)_k · S_j.
-        let ak: [&[T]; 6] = core::array::from_fn(|c| &a[c][j + 1..end]);
-        let bk: [&[T]; 6] = core::array::from_fn(|c| &b[c][j + 1..end]);
-        // Column-major: column j is entries j N .. (j + 1) N.
-        let column = &mut out.as_mut_slice()[j * N + j + 1..j * N + end];
-        for (i, o) in column.iter_mut().enumerate() {
-            *o = add_dot(dot(&sdj, &ak, i), &sj, &bk, i);
+        // Rows k < j < ends[k], its descendants: C_jk = (I^C S)_j · Ṡ_k + (B^{Cᵀ} S)_j · S_k.
+        for (i, o) in lower[..end - k - 1].iter_mut().enumerate() {
+            let j = k + 1 + i;
+            *o = add_dot(dot(&sdk, a, j), &sk, b, j);
         }
     }
     out
@@ -355,18 +351,19 @@ fn mass_pairs_of<T: Scalar, const N: usize, const P: usize>(
     a: &Family<T, P>,
     ends: &[usize; N],
 ) -> SMatrix<T, N, N> {
+    let zero = nalgebra::zero::<T>();
     let mut out = SMatrix::<T, N, N>::zeros();
-    for j in 0..N {
-        let end = ends[j].clamp(j + 1, N);
-        let sj = node(s, j);
-        let ak: [&[T]; 6] = core::array::from_fn(|c| &a[c][j..end]);
-        // Column j from the diagonal down (consecutive in memory), then mirrored into row j.
-        let column = &mut out.as_mut_slice()[j * N + j..j * N + end];
-        for (i, o) in column.iter_mut().enumerate() {
-            *o = dot(&sj, &ak, i);
+    for k in 0..N {
+        let (sk, ak) = (node(s, k), node(a, k));
+        let end = ends[k].clamp(k + 1, N);
+        let column = &mut out.as_mut_slice()[k * N..(k + 1) * N];
+        let (upper, lower) = column.split_at_mut(k + 1);
+        // M_jk = S_j · (I^C S)_k for the ancestors j ≤ k, (I^C S)_j · S_k for the descendants.
+        for (j, o) in upper.iter_mut().enumerate() {
+            *o = if k < ends[j] { dot(&ak, s, j) } else { zero };
         }
-        for k in j + 1..end {
-            out[(j, k)] = out[(k, j)];
+        for (i, o) in lower[..end - k - 1].iter_mut().enumerate() {
+            *o = dot(&sk, a, k + 1 + i);
         }
     }
     out
