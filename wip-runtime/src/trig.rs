@@ -176,7 +176,7 @@ pub fn sin_cos<T: crate::Scalar>(x: T) -> (T, T) {
 }
 
 /// The sines and cosines of `K` angles, as [`sin_cos`] gives each: for `f64` by
-/// [`sin_cos_f64_all`], the scalar's own otherwise. The generated functions compute the sines
+/// `sin_cos_f64_all`, the scalar's own otherwise. The generated functions compute the sines
 /// and cosines of their joint angles with one call. The type test is resolved at compile time.
 #[inline(always)]
 pub fn sin_cos_all<T: crate::Scalar, const K: usize>(x: [T; K]) -> ([T; K], [T; K]) {
