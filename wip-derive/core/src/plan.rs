@@ -339,13 +339,15 @@ impl Plan {
 /// chain and loops from 12, and loops M from about 25.
 const LOOP_OVERHEAD: usize = 40;
 
-/// What each of `coriolis_nodes`' two loops over the nodes costs beyond its operations: its
-/// set-up and its scalar remainder (the loops run four nodes at a time). Calibrated on an
-/// interleaved A/B of the Pinocchio comparison binary (16 rounds, `-C target-cpu=native`)
-/// against the forms chosen before: at figures of merit 2402 against 2408 (the PUMA 560's
-/// six nodes) the node loops took 1.07 of the recursion's time, at 2683 against 2874 (the
-/// 6-link chain) 0.98, at 4954 against 5972 (10 links) 0.90, and 0.57 and 0.50 for the 20- and
-/// 30-link chains; with 150 per loop the plan keeps the recursion for the first two.
+/// What each of the node kernels' two loops over the nodes costs beyond its operations: its
+/// set-up and its tail. Calibrated on an interleaved A/B of the Pinocchio comparison binary (16
+/// rounds, `-C target-cpu=native`) of the first node form of C against the forms chosen before:
+/// at figures of merit 2402 against 2408 (the PUMA 560's six nodes) the node loops took 1.07 of
+/// the recursion's time, at 2683 against 2874 (the 6-link chain) 0.98, at 4954 against 5972 (10
+/// links) 0.90, and 0.57 and 0.50 for the 20- and 30-link chains. With 150 per loop the PUMA 560
+/// keeps the recursion; the 6-link chain takes the loops since they also do its inertias'
+/// congruences, and they took 0.95 of the recursion's time, then 0.89 of that once the families
+/// were padded to whole vectors.
 const NODE_LOOP_SETUP: usize = 150;
 
 /// A candidate program: instructions, outputs, counts, and the constants table it leaves.
@@ -367,7 +369,8 @@ struct Candidate {
 impl Candidate {
     /// The figure of merit [`choose`] compares: [`OpCount::cost`], with the operations of a
     /// vectorised loop at half price, for the two `f64` lanes of SSE2, the least an x86-64 or
-    /// AArch64 target has, plus [`LOOP_OVERHEAD`] for each of its rows and the loops' set-up ([`NODE_LOOP_SETUP`]).
+    /// AArch64 target has, plus [`LOOP_OVERHEAD`] for each of its rows and the node loops' set-up
+    /// ([`NODE_LOOP_SETUP`]).
     fn cost(&self) -> usize {
         self.ops.cost() - self.looped.cost()
             + self.looped.cost().div_ceil(2)

@@ -81,22 +81,22 @@ fn share(sym: &mut Sym, v: Spatial) -> Spatial {
 
 /// A pose `[R p; 0 1]` as two 6-vectors, `[R_00, R_01, R_02, R_10, R_11, R_12]` and
 /// `[R_20, R_21, R_22, p_x, p_y, p_z]`.
-fn pose_vectors(t: &Transform) -> [[Poly; 6]; 2] {
+fn pose_vectors(t: &Transform) -> ([Poly; 6], [Poly; 6]) {
     let [r0, r1, r2] = &t.r;
     let [a, b, c] = r0.clone();
     let [d, e, f] = r1.clone();
     let [g, h, i] = r2.clone();
     let [x, y, z] = t.p.clone();
-    [[a, b, c, d, e, f], [g, h, i, x, y, z]]
+    ([a, b, c, d, e, f], [g, h, i, x, y, z])
 }
 
 /// A pseudo-inertia's second moments `[xx, yy, zz, xy, xz, yz]`.
-fn second_moments(j: &&PseudoInertia) -> [Poly; 6] {
+fn second_moments(j: &PseudoInertia) -> [Poly; 6] {
     [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)].map(|(a, b)| j[a][b].clone())
 }
 
 /// A pseudo-inertia's first moment and mass `[h_x, h_y, h_z, m, 0, 0]`.
-fn first_moment_and_mass(j: &&PseudoInertia) -> [Poly; 6] {
+fn first_moment_and_mass(j: &PseudoInertia) -> [Poly; 6] {
     [j[0][3].clone(), j[1][3].clone(), j[2][3].clone(), j[3][3].clone(), Poly::zero(), Poly::zero()]
 }
 
@@ -315,8 +315,6 @@ pub(super) fn coriolis_matrix(
     // `B^C = Σ B(I_i, v_i)` is fixed by the sums `İ^C` (a pseudo-inertia rate, 9 numbers) and
     // `h^C` (6), and `B^C S = ½ (İ^C S + S ×* h^C)`, `B^{Cᵀ} S = ½ (İ^C S − S ×* h^C)`: no
     // 6×6 matrix is formed or summed.
-    let poses: Vec<[[Poly; 6]; 2]> = world.iter().map(pose_vectors).collect();
-    let local: Vec<&PseudoInertia> = nodes.iter().map(|n| &n.inertia).collect();
     let mut composite = ground_inertia;
     let mut rate_composite: Vec<PseudoInertia> = Vec::with_capacity(nk);
     let mut momentum: Vec<Spatial> = Vec::with_capacity(nk);
@@ -375,11 +373,9 @@ pub(super) fn coriolis_matrix(
         });
     let pairs = match (identity_gradient, contiguous_subtrees(nodes)) {
         (true, Some(ends)) => {
-            let family = |f: fn(&[[Poly; 6]; 2]) -> [Poly; 6]| poses.iter().map(f).collect();
-            let (pose_a, pose_b): (Vec<_>, Vec<_>) =
-                (family(|p| p[0].clone()), family(|p| p[1].clone()));
-            let sigma: Vec<_> = local.iter().map(second_moments).collect();
-            let moment: Vec<_> = local.iter().map(first_moment_and_mass).collect();
+            let (pose_a, pose_b): (Vec<_>, Vec<_>) = world.iter().map(pose_vectors).unzip();
+            let sigma: Vec<_> = nodes.iter().map(|n| second_moments(&n.inertia)).collect();
+            let moment: Vec<_> = nodes.iter().map(|n| first_moment_and_mass(&n.inertia)).collect();
             Some(PairForms {
                 coriolis_pairs: CoriolisPairs {
                     vectors: [axes.clone(), rate_axes.clone(), f.clone(), r1.clone(), r2.clone()],
@@ -399,14 +395,8 @@ pub(super) fn coriolis_matrix(
                     ends: ends.clone(),
                 },
                 mass_nodes: MassNodes {
-                    vectors: [
-                        axes.clone(),
-                        pose_a.clone(),
-                        pose_b.clone(),
-                        sigma.clone(),
-                        moment.clone(),
-                    ],
-                    ends: ends.clone(),
+                    vectors: [axes.clone(), pose_a, pose_b, sigma, moment],
+                    ends,
                 },
             })
         }

@@ -320,6 +320,12 @@ pub fn recursive(
     let coriolis_vector = newton_euler(sym, &nodes, &inertias, &Default::default(), n);
     let gravity = gravity_by_first_moments(sym, &nodes, &inertias, gravity_vector, n);
     let (coriolis_matrix, pairs) = super::coriolis::coriolis_matrix(sym, &nodes, n);
+    let (coriolis_pairs, mass_pairs, coriolis_nodes, mass_nodes) = match pairs {
+        Some(p) => {
+            (Some(p.coriolis_pairs), Some(p.mass_pairs), Some(p.coriolis_nodes), Some(p.mass_nodes))
+        }
+        None => (None, None, None, None),
+    };
     let forward_dynamics =
         super::articulated::forward_dynamics(sym, &nodes, &inertias, gravity_vector, n);
 
@@ -376,10 +382,10 @@ pub fn recursive(
         coriolis_vector,
         gravity,
         coriolis_matrix,
-        coriolis_pairs: pairs.as_ref().map(|p| p.coriolis_pairs.clone()),
-        coriolis_nodes: pairs.as_ref().map(|p| p.coriolis_nodes.clone()),
-        mass_pairs: pairs.as_ref().map(|p| p.mass_pairs.clone()),
-        mass_nodes: pairs.map(|p| p.mass_nodes),
+        coriolis_pairs,
+        coriolis_nodes,
+        mass_pairs,
+        mass_nodes,
         forward_dynamics,
     }
 }
