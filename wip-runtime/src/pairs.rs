@@ -309,24 +309,17 @@ pub fn mass_nodes<T: Scalar, const N: usize, const P: usize>(
 ) -> SMatrix<T, N, N> {
     const { assert!(P >= N, "the families hold every node") };
     let [s, pose_a, pose_b, local_sigma, local_moment] = v;
-    let [sigma, moment] = ground_inertias([pose_a, pose_b], [local_sigma, local_moment]);
+    // The ground pseudo-inertias, then their subtree sums in place: I^C.
+    let [mut sigma, mut moment] = ground_inertias([pose_a, pose_b], [local_sigma, local_moment]);
+    sum_subtrees(&mut sigma, parents);
+    sum_subtrees(&mut moment, parents);
     let zero = nalgebra::zero::<T>();
-    let mut sums = [[zero; P]; 10];
-    for k in 0..P {
-        for c in 0..6 {
-            sums[c][k] = sigma[c][k];
-        }
-        for c in 0..4 {
-            sums[6 + c][k] = moment[c][k];
-        }
-    }
-    sum_subtrees(&mut sums, parents);
     let mut a = [[zero; P]; 6];
     for k in 0..P {
-        let sg: [T; 6] = core::array::from_fn(|c| sums[c][k]);
-        let h = [sums[6][k], sums[7][k], sums[8][k]];
+        let sg: [T; 6] = core::array::from_fn(|c| sigma[c][k]);
+        let h = [moment[0][k], moment[1][k], moment[2][k]];
         let sk: [T; 6] = core::array::from_fn(|c| s[c][k]);
-        let ic_s = inertia_apply(&rotational(&sg), h, Some(sums[9][k]), sk);
+        let ic_s = inertia_apply(&rotational(&sg), h, Some(moment[3][k]), sk);
         for c in 0..6 {
             a[c][k] = ic_s[c];
         }

@@ -325,10 +325,8 @@ impl Render<'_> {
     pub fn body(&self, instrs: &[Instr], output: &Output) -> TokenStream {
         if let Output::PairLoop { kernel, n, ends, .. } = output {
             let vectors = self.stored(instrs, output);
-            let n = u(*n);
-            let ends_list = ends;
-            let ends = ends.iter().map(|&e| u(e));
-            let parents = parents_of(ends_list).into_iter().map(u);
+            let parents = parents_of(ends).into_iter().map(u);
+            let (n, ends) = (u(*n), ends.iter().map(|&e| u(e)));
             let parents = quote!(&{
                 const __WIP_PARENTS: [usize; #n] = [#(#parents),*];
                 __WIP_PARENTS
