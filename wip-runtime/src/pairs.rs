@@ -10,21 +10,49 @@ use nalgebra::SMatrix;
 use super::__private::mul_add;
 use crate::Scalar;
 
-/// `acc + Σ_c x_c ys_c[j]`, the terms added in order.
+/// The rows a pair product computes at a time: the `f64` lanes of an AVX2 vector. Families are
+/// stored for a multiple of this many nodes (zero padding), so every product runs whole chunks:
+/// a chunk's four rows are independent sums, where a row left to a scalar remainder is a chain
+/// of six dependent fused multiply-adds (at 30 nodes the remainders took three quarters of the
+/// pair products' time).
+const LANES: usize = 4;
+
+/// Rows `r0 .. r0 + 4` of component `c` of a family.
 #[inline(always)]
-fn add_dot<T: Scalar, const P: usize>(mut acc: T, x: &[T; 6], ys: &[[T; P]; 6], j: usize) -> T {
-    for c in 0..6 {
-        acc = mul_add(x[c], ys[c][j], acc);
+fn rows<T: Scalar, const P: usize>(ys: &Family<T, P>, c: usize, r0: usize) -> [T; LANES] {
+    // One bounds check for the four rows, so that they load as one vector; the callers' chunks
+    // lie within the padded families, so the check never fails (and the compiler drops it).
+    *ys[c][r0..].first_chunk::<LANES>().expect("a chunk within the padded families")
+}
+
+/// Rows `r0 .. r0 + 4` of `Σ_c x_c ys_c[row]`, each row's terms added in order from the first
+/// product on.
+#[inline(always)]
+fn dot_chunk<T: Scalar, const P: usize>(x: &[T; 6], ys: &Family<T, P>, r0: usize) -> [T; LANES] {
+    let y = rows(ys, 0, r0);
+    let mut acc: [T; LANES] = core::array::from_fn(|l| x[0] * y[l]);
+    for (c, &xc) in x.iter().enumerate().skip(1) {
+        let y = rows(ys, c, r0);
+        for l in 0..LANES {
+            acc[l] = mul_add(xc, y[l], acc[l]);
+        }
     }
     acc
 }
 
-/// `Σ_c x_c ys_c[j]`, from the first product on.
+/// [`dot_chunk`] added to `acc`, the terms in order.
 #[inline(always)]
-fn dot<T: Scalar, const P: usize>(x: &[T; 6], ys: &[[T; P]; 6], j: usize) -> T {
-    let mut acc = x[0] * ys[0][j];
-    for c in 1..6 {
-        acc = mul_add(x[c], ys[c][j], acc);
+fn add_dot_chunk<T: Scalar, const P: usize>(
+    mut acc: [T; LANES],
+    x: &[T; 6],
+    ys: &Family<T, P>,
+    r0: usize,
+) -> [T; LANES] {
+    for (c, &xc) in x.iter().enumerate() {
+        let y = rows(ys, c, r0);
+        for l in 0..LANES {
+            acc[l] = mul_add(xc, y[l], acc[l]);
+        }
     }
     acc
 }
@@ -35,29 +63,119 @@ fn node<T: Scalar, const N: usize>(v: &[[T; N]; 6], j: usize) -> [T; 6] {
     core::array::from_fn(|c| v[c][j])
 }
 
+/// One column's pair products, chunk by chunk of [`LANES`] rows from `r0`.
+trait PairColumn<T> {
+    /// The products of the rows `j ≤ k` (column k's ancestors among them).
+    fn ancestor(&self, r0: usize) -> [T; LANES];
+    /// The products of the rows `j > k` (column k's descendants among them).
+    fn descendant(&self, r0: usize) -> [T; LANES];
+}
+
+/// Writes a chunk of four rows from `r0` into a column of `N` rows (the rows past `N`, padding,
+/// dropped).
+#[inline(always)]
+fn write_chunk<T: Scalar, const N: usize>(column: &mut [T], r0: usize, values: [T; LANES]) {
+    if r0 + LANES <= N {
+        column[r0..r0 + LANES].copy_from_slice(&values);
+    } else {
+        for (o, x) in column[r0..].iter_mut().zip(values) {
+            *o = x;
+        }
+    }
+}
+
+/// The pair products of a tree whose node j's descendants are `j + 1 .. ends[j]`, column by
+/// column (the result is column-major): column k's rows `j ≤ k` are `ancestor`, kept where j
+/// is an ancestor of k; its rows `k < j < ends[k]` are `descendant`; every other entry is zero.
+///
+/// Each column runs whole chunks of [`LANES`] rows over the families' padded nodes: the chunk
+/// holding row k computes both products and selects per row, and the chunk holding the last
+/// descendant keeps the rows before it. The rows before k are computed without asking which of
+/// them are k's ancestors: in a chain (and along any unbranched path from a root) all are, and
+/// where a column has rows that are not (the subtrees of earlier siblings of k's ancestors,
+/// the earlier roots) they are zeroed after the column is written.
+#[inline(always)]
+fn pair_columns<T: Scalar, const N: usize, const P: usize, C: PairColumn<T>>(
+    ends: &[usize; N],
+    column_of: impl Fn(usize) -> C,
+) -> SMatrix<T, N, N> {
+    const { assert!(P >= N && P.is_multiple_of(LANES), "the families hold whole chunks of nodes") };
+    let zero = nalgebra::zero::<T>();
+    let mut out = SMatrix::<T, N, N>::zeros();
+    // The least end of the rows up to k: k's rows before it are all its ancestors iff it
+    // exceeds k.
+    let mut least_end = N;
+    for k in 0..N {
+        least_end = least_end.min(ends[k]);
+        let end = ends[k].clamp(k + 1, N);
+        let products = column_of(k);
+        let column = &mut out.as_mut_slice()[k * N..(k + 1) * N];
+        let last = k / LANES;
+        for chunk in 0..last {
+            let r0 = chunk * LANES;
+            column[r0..r0 + LANES].copy_from_slice(&products.ancestor(r0));
+        }
+        // The chunk holding row k: its rows up to k from the ancestors' products, the rest
+        // from the descendants'.
+        let r0 = last * LANES;
+        // (Written twice rather than blended lane by lane, which the compiler did in scalars.)
+        let (up, down) = (products.ancestor(r0), products.descendant(r0));
+        write_chunk::<T, N>(column, r0, down);
+        for (o, x) in column[r0..=k].iter_mut().zip(up) {
+            *o = x;
+        }
+        // The descendants' chunks, whole; then the rows past the last descendant in the last
+        // of them (and in the chunk of row k) back to zero.
+        let chunks = end.div_ceil(LANES).min(P / LANES);
+        // (The whole chunks in a loop, the one the column's end cuts after it: a loop that
+        // may write part of a chunk is compiled for half vectors.)
+        let whole = chunks.min(N / LANES);
+        for chunk in last + 1..whole {
+            let r0 = chunk * LANES;
+            column[r0..r0 + LANES].copy_from_slice(&products.descendant(r0));
+        }
+        if whole < chunks && last < whole {
+            write_chunk::<T, N>(column, whole * LANES, products.descendant(whole * LANES));
+        }
+        for o in &mut column[end..(chunks.max(last + 1) * LANES).min(N)] {
+            *o = zero;
+        }
+        if least_end <= k {
+            for (j, o) in column[..k].iter_mut().enumerate() {
+                if ends[j] <= k {
+                    *o = zero;
+                }
+            }
+        }
+    }
+    out
+}
+
 /// `C` from the node vectors `v = [S, Ṡ, F, I^C S, B^{Cᵀ} S]` (each `v[f][component][node]`,
-/// ground coordinates) of a tree whose node j's descendants are `j + 1 .. ends[j]`:
+/// ground coordinates, stored for `P ≥ N` nodes, `P` a multiple of four, the rest zero padding)
+/// of a tree whose node j's descendants are `j + 1 .. ends[j]`:
 /// `C_jk = S_jᵀ F_k` for `j ≤ k < ends[j]`, `C_kj = (I^C S)_kᵀ Ṡ_j + (B^{Cᵀ} S)_kᵀ S_j` for
 /// `j < k < ends[j]`, zero for pairs where neither node descends from the other.
 ///
-/// The result is written column by column (it is column-major), each column k in two runs: the
-/// rows j ≤ k (`C_jk = S_jᵀ F_k`, zero where j is not an ancestor of k) and the rows of k's
-/// descendants `k + 1 .. ends[k]`. The vectors are stored component by component, so both runs
-/// read and write consecutive numbers and vectorise, with no strided stores and no mirror; each
-/// product adds its six terms in order through [`mul_add`](super::__private::mul_add), fused
-/// where the generated sums are.
-pub fn coriolis_pairs<T: Scalar, const N: usize>(
-    v: &[[[T; N]; 6]; 5],
+/// The result is written column by column (it is column-major), each column k in chunks of four
+/// rows: the rows j ≤ k (`C_jk = S_jᵀ F_k`, zero where j is not an ancestor of k) and the rows
+/// of k's descendants `k + 1 .. ends[k]`. The vectors are stored component by component, so
+/// every chunk reads and writes consecutive numbers and vectorises, with no strided stores and
+/// no mirror; each product adds its six terms in order through
+/// [`mul_add`](super::__private::mul_add), fused where the generated sums are.
+pub fn coriolis_pairs<T: Scalar, const N: usize, const P: usize>(
+    v: &[[[T; P]; 6]; 5],
     ends: &[usize; N],
 ) -> SMatrix<T, N, N> {
     let [s, sd, f, a, b] = v;
-    pairs_of::<T, N, N>(s, sd, f, a, b, ends)
+    pairs_of::<T, N, P>(s, sd, f, a, b, ends)
 }
 
 /// Node `k`'s six numbers of a family stored component by component.
 type Family<T, const N: usize> = [[T; N]; 6];
 
-/// [`coriolis_pairs`] of families stored for `P ≥ N` nodes (the rest padding).
+/// [`coriolis_pairs`] of the families one by one.
+#[inline(always)]
 fn pairs_of<T: Scalar, const N: usize, const P: usize>(
     s: &Family<T, P>,
     sd: &Family<T, P>,
@@ -66,24 +184,33 @@ fn pairs_of<T: Scalar, const N: usize, const P: usize>(
     b: &Family<T, P>,
     ends: &[usize; N],
 ) -> SMatrix<T, N, N> {
-    let zero = nalgebra::zero::<T>();
-    let mut out = SMatrix::<T, N, N>::zeros();
-    for k in 0..N {
-        let (sk, sdk, fk) = (node(s, k), node(sd, k), node(f, k));
-        let end = ends[k].clamp(k + 1, N);
-        let column = &mut out.as_mut_slice()[k * N..(k + 1) * N];
-        let (upper, lower) = column.split_at_mut(k + 1);
-        // Rows j ≤ k, the ancestors of k among them: C_jk = S_j · F_k.
-        for (j, o) in upper.iter_mut().enumerate() {
-            *o = if k < ends[j] { dot(&fk, s, j) } else { zero };
+    /// Column k of C.
+    struct Column<'a, T, const P: usize> {
+        /// `F_k`, `Ṡ_k`, `S_k`.
+        f: [T; 6],
+        sd: [T; 6],
+        s: [T; 6],
+        /// The families the rows read: `S`, `I^C S`, `B^{Cᵀ} S`.
+        rows: [&'a Family<T, P>; 3],
+    }
+    impl<T: Scalar, const P: usize> PairColumn<T> for Column<'_, T, P> {
+        /// `C_jk = S_j · F_k`.
+        #[inline(always)]
+        fn ancestor(&self, r0: usize) -> [T; LANES] {
+            dot_chunk(&self.f, self.rows[0], r0)
         }
-        // Rows k < j < ends[k], its descendants: C_jk = (I^C S)_j · Ṡ_k + (B^{Cᵀ} S)_j · S_k.
-        for (i, o) in lower[..end - k - 1].iter_mut().enumerate() {
-            let j = k + 1 + i;
-            *o = add_dot(dot(&sdk, a, j), &sk, b, j);
+        /// `C_jk = (I^C S)_j · Ṡ_k + (B^{Cᵀ} S)_j · S_k`.
+        #[inline(always)]
+        fn descendant(&self, r0: usize) -> [T; LANES] {
+            add_dot_chunk(dot_chunk(&self.sd, self.rows[1], r0), &self.s, self.rows[2], r0)
         }
     }
-    out
+    pair_columns::<T, N, P, _>(ends, |k| Column {
+        f: node(f, k),
+        sd: node(sd, k),
+        s: node(s, k),
+        rows: [s, a, b],
+    })
 }
 
 /// `a × b`.
@@ -133,17 +260,18 @@ fn inertia_apply<T: Scalar>(rot: &[T; 6], h: [T; 3], m: Option<T>, x: [T; 6]) ->
 /// node frames' ground poses `T = [R p; 0 1]`: `h_g = R h + m p` and
 /// `Σ_g = R Σ Rᵀ + p (R h)ᵀ + h_g pᵀ` (symmetric: `p gᵀ + g pᵀ + m p pᵀ` with `g = R h`).
 /// `pose = [(R_00, R_01, R_02, R_10, R_11, R_12), (R_20, R_21, R_22, p_x, p_y, p_z)]`, `local`
-/// and the result `[Σ, (h, m)]` as in [`coriolis_nodes`].
+/// and the result as in [`coriolis_nodes`], written into the families `out[0..6]` (`Σ`) and
+/// `out[6..10]` (`h`, `m`) of the caller's storage for its sums.
 #[inline(always)]
-fn ground_inertias<T: Scalar, const N: usize>(
-    pose: [&Family<T, N>; 2],
-    local: [&Family<T, N>; 2],
-) -> [Family<T, N>; 2] {
-    let zero = nalgebra::zero::<T>();
-    let mut out = [[[zero; N]; 6]; 2];
+fn ground_inertias<T: Scalar, const P: usize, const F: usize>(
+    pose: [&Family<T, P>; 2],
+    local: [&Family<T, P>; 2],
+    out: &mut [[T; P]; F],
+) {
+    const { assert!(F >= 10, "room for the second moments, the first moment and the mass") };
     let [a, b] = pose;
     let [sigma, moment] = local;
-    for k in 0..N {
+    for k in 0..P {
         let r =
             [[a[0][k], a[1][k], a[2][k]], [a[3][k], a[4][k], a[5][k]], [b[0][k], b[1][k], b[2][k]]];
         let p = [b[3][k], b[4][k], b[5][k]];
@@ -158,14 +286,19 @@ fn ground_inertias<T: Scalar, const N: usize>(
         const PAIRS: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)];
         for (c, &(i, j)) in PAIRS.iter().enumerate() {
             let rsr = mul_add(rs[i][0], r[j][0], mul_add(rs[i][1], r[j][1], rs[i][2] * r[j][2]));
-            out[0][c][k] = mul_add(hg[i], p[j], mul_add(p[i], g[j], rsr));
+            out[c][k] = mul_add(hg[i], p[j], mul_add(p[i], g[j], rsr));
         }
         for c in 0..3 {
-            out[1][c][k] = hg[c];
+            out[6 + c][k] = hg[c];
         }
-        out[1][3][k] = m;
+        out[9][k] = m;
     }
-    out
+}
+
+/// Six consecutive families of `sums` from `first`, as one.
+#[inline(always)]
+fn family<T, const P: usize, const F: usize>(sums: &[[T; P]; F], first: usize) -> &Family<T, P> {
+    sums[first..first + 6].try_into().expect("six families within the sums")
 }
 
 /// The number of subtree sums [`coriolis_nodes`] keeps per node: the pseudo-inertia `J` (second
@@ -193,10 +326,10 @@ const SUMS: usize = 25;
 /// then the products of [`coriolis_pairs`]. `wip-derive`'s `dynamics::coriolis` derives the
 /// formulas (after Echeandia and Wensing 2021) and emits them symbolically where that is cheaper.
 ///
-/// The families may hold `P ≥ N` nodes: the generated code pads them with zeros to a multiple of
-/// four, so that the loops over the nodes run whole vectors, with no node left to a scalar
-/// remainder (a third of the work at 6 nodes); the padding is computed on (zeros, no division)
-/// and never read back.
+/// The families hold `P ≥ N` nodes, `P` a multiple of four: the generated code pads them with
+/// zeros, so that the loops over the nodes and the pair products run whole vectors, with no
+/// node left to a scalar remainder (a third of the work at 6 nodes); the padding is computed on
+/// (zeros, no division) and never read into an entry.
 pub fn coriolis_nodes<T: Scalar, const N: usize, const P: usize>(
     v: &[Family<T, P>; 7],
     ends: &[usize; N],
@@ -204,17 +337,20 @@ pub fn coriolis_nodes<T: Scalar, const N: usize, const P: usize>(
 ) -> SMatrix<T, N, N> {
     const { assert!(P >= N, "the families hold every node") };
     let [s, sd, twist, pose_a, pose_b, local_sigma, local_moment] = v;
-    let [sigma, moment] = ground_inertias([pose_a, pose_b], [local_sigma, local_moment]);
     let zero = nalgebra::zero::<T>();
     // sums[f][k]: Σ (0..6), first moment (6..9), mass (9), Σ̇ (10..16), its first moment
-    // (16..19), h (19..25).
+    // (16..19), h (19..25); the ground pseudo-inertias first, then their rates and momenta.
+    // One array for every per-node number the kernel keeps (at 30 nodes each array it
+    // zero-initialises is a `memset` of 1.5 kB per family), F, I^C S and B^{Cᵀ} S written over
+    // the sums once they are read.
     let mut sums = [[zero; P]; SUMS];
+    ground_inertias([pose_a, pose_b], [local_sigma, local_moment], &mut sums);
     for k in 0..P {
         let w = [twist[0][k], twist[1][k], twist[2][k]];
         let u = [twist[3][k], twist[4][k], twist[5][k]];
-        let sg: [T; 6] = core::array::from_fn(|c| sigma[c][k]);
-        let h = [moment[0][k], moment[1][k], moment[2][k]];
-        let m = moment[3][k];
+        let sg: [T; 6] = core::array::from_fn(|c| sums[c][k]);
+        let h = [sums[6][k], sums[7][k], sums[8][k]];
+        let m = sums[9][k];
         // Columns of Ω J above its zero last row: ω × J_{:3,b} + v J_{3,b}.
         let column = |b: usize| match b {
             0 => [sg[0], sg[3], sg[4]],
@@ -239,23 +375,20 @@ pub fn coriolis_nodes<T: Scalar, const N: usize, const P: usize>(
         let momentum =
             inertia_apply(&rotational(&sg), h, Some(m), [w[0], w[1], w[2], u[0], u[1], u[2]]);
         #[rustfmt::skip]
-        let values: [T; SUMS] = [
-            sg[0], sg[1], sg[2], sg[3], sg[4], sg[5], h[0], h[1], h[2], m,
+        let values: [T; SUMS - 10] = [
             rate[0], rate[1], rate[2], rate[3], rate[4], rate[5],
             rate_moment[0], rate_moment[1], rate_moment[2],
             momentum[0], momentum[1], momentum[2], momentum[3], momentum[4], momentum[5],
         ];
-        for (sum, x) in sums.iter_mut().zip(values) {
+        for (sum, x) in sums[10..].iter_mut().zip(values) {
             sum[k] = x;
         }
     }
     sum_subtrees(&mut sums, parents);
-    let mut f = [[zero; P]; 6];
-    let mut a = [[zero; P]; 6];
-    let mut b = [[zero; P]; 6];
     let half = nalgebra::convert::<f64, T>(0.5);
     for k in 0..P {
-        let sum = |f: usize| sums[f][k];
+        let node: [T; SUMS] = core::array::from_fn(|f| sums[f][k]);
+        let sum = |f: usize| node[f];
         let sk: [T; 6] = core::array::from_fn(|c| s[c][k]);
         let sdk: [T; 6] = core::array::from_fn(|c| sd[c][k]);
         let sg: [T; 6] = core::array::from_fn(sum);
@@ -271,13 +404,15 @@ pub fn coriolis_nodes<T: Scalar, const N: usize, const P: usize>(
         let (ws, vs) = ([sk[0], sk[1], sk[2]], [sk[3], sk[4], sk[5]]);
         let (x, y, z) = (cross(ws, n), cross(vs, p), cross(ws, p));
         let s_h = [x[0] + y[0], x[1] + y[1], x[2] + y[2], z[0], z[1], z[2]];
+        // F in sums[0..6], I^C S in sums[6..12], B^{Cᵀ} S in sums[12..18].
         for c in 0..6 {
-            f[c][k] = mul_add(half, rate_s[c] + s_h[c], ic_sd[c]);
-            a[c][k] = ic_s[c];
-            b[c][k] = half * (rate_s[c] - s_h[c]);
+            sums[c][k] = mul_add(half, rate_s[c] + s_h[c], ic_sd[c]);
+            sums[6 + c][k] = ic_s[c];
+            sums[12 + c][k] = half * (rate_s[c] - s_h[c]);
         }
     }
-    pairs_of(s, sd, &f, &a, &b, ends)
+    let (f, a, b) = (family(&sums, 0), family(&sums, 6), family(&sums, 12));
+    pairs_of(s, sd, f, a, b, ends)
 }
 
 /// Each family's subtree sums, in place: children come after their parents, so one backward
@@ -310,56 +445,60 @@ pub fn mass_nodes<T: Scalar, const N: usize, const P: usize>(
     const { assert!(P >= N, "the families hold every node") };
     let [s, pose_a, pose_b, local_sigma, local_moment] = v;
     // The ground pseudo-inertias, then their subtree sums in place: I^C.
-    let [mut sigma, mut moment] = ground_inertias([pose_a, pose_b], [local_sigma, local_moment]);
-    sum_subtrees(&mut sigma, parents);
-    sum_subtrees(&mut moment, parents);
-    let zero = nalgebra::zero::<T>();
-    let mut a = [[zero; P]; 6];
+    // (I^C S written over I^C once read, as in [`coriolis_nodes`].)
+    let mut sums = [[nalgebra::zero::<T>(); P]; 10];
+    ground_inertias([pose_a, pose_b], [local_sigma, local_moment], &mut sums);
+    sum_subtrees(&mut sums, parents);
     for k in 0..P {
-        let sg: [T; 6] = core::array::from_fn(|c| sigma[c][k]);
-        let h = [moment[0][k], moment[1][k], moment[2][k]];
+        let sg: [T; 6] = core::array::from_fn(|c| sums[c][k]);
+        let h = [sums[6][k], sums[7][k], sums[8][k]];
         let sk: [T; 6] = core::array::from_fn(|c| s[c][k]);
-        let ic_s = inertia_apply(&rotational(&sg), h, Some(moment[3][k]), sk);
+        let ic_s = inertia_apply(&rotational(&sg), h, Some(sums[9][k]), sk);
         for c in 0..6 {
-            a[c][k] = ic_s[c];
+            sums[c][k] = ic_s[c];
         }
     }
-    mass_pairs_of(s, &a, ends)
+    mass_pairs_of(s, family(&sums, 0), ends)
 }
 
-/// `M` from the node vectors `v = [S, I^C S]` (as for [`coriolis_pairs`]):
+/// `M` from the node vectors `v = [S, I^C S]` (as for [`coriolis_pairs`], padded the same way):
 /// `M_jk = M_kj = S_jᵀ (I^C S)_k` for `j ≤ k < ends[j]`, zero for pairs where neither node
 /// descends from the other.
-pub fn mass_pairs<T: Scalar, const N: usize>(
-    v: &[Family<T, N>; 2],
+pub fn mass_pairs<T: Scalar, const N: usize, const P: usize>(
+    v: &[Family<T, P>; 2],
     ends: &[usize; N],
 ) -> SMatrix<T, N, N> {
     let [s, a] = v;
-    mass_pairs_of::<T, N, N>(s, a, ends)
+    mass_pairs_of::<T, N, P>(s, a, ends)
 }
 
-/// [`mass_pairs`] of families stored for `P ≥ N` nodes (the rest padding).
+/// [`mass_pairs`] of the families one by one.
+#[inline(always)]
 fn mass_pairs_of<T: Scalar, const N: usize, const P: usize>(
     s: &Family<T, P>,
     a: &Family<T, P>,
     ends: &[usize; N],
 ) -> SMatrix<T, N, N> {
-    let zero = nalgebra::zero::<T>();
-    let mut out = SMatrix::<T, N, N>::zeros();
-    for k in 0..N {
-        let (sk, ak) = (node(s, k), node(a, k));
-        let end = ends[k].clamp(k + 1, N);
-        let column = &mut out.as_mut_slice()[k * N..(k + 1) * N];
-        let (upper, lower) = column.split_at_mut(k + 1);
-        // M_jk = S_j · (I^C S)_k for the ancestors j ≤ k, (I^C S)_j · S_k for the descendants.
-        for (j, o) in upper.iter_mut().enumerate() {
-            *o = if k < ends[j] { dot(&ak, s, j) } else { zero };
+    // M_jk = S_j · (I^C S)_k for the ancestors j ≤ k, (I^C S)_j · S_k for the descendants.
+    /// Column k of M.
+    struct Column<'a, T, const P: usize> {
+        /// `(I^C S)_k`, `S_k`.
+        a: [T; 6],
+        s: [T; 6],
+        /// The families the rows read: `S`, `I^C S`.
+        rows: [&'a Family<T, P>; 2],
+    }
+    impl<T: Scalar, const P: usize> PairColumn<T> for Column<'_, T, P> {
+        #[inline(always)]
+        fn ancestor(&self, r0: usize) -> [T; LANES] {
+            dot_chunk(&self.a, self.rows[0], r0)
         }
-        for (i, o) in lower[..end - k - 1].iter_mut().enumerate() {
-            *o = dot(&sk, a, k + 1 + i);
+        #[inline(always)]
+        fn descendant(&self, r0: usize) -> [T; LANES] {
+            dot_chunk(&self.s, self.rows[1], r0)
         }
     }
-    out
+    pair_columns::<T, N, P, _>(ends, |k| Column { a: node(a, k), s: node(s, k), rows: [s, a] })
 }
 
 #[cfg(test)]
@@ -499,9 +638,16 @@ mod tests {
             expected += jac.transpose() * (ii * jac_rate + b_jac);
             expected_m += jac.transpose() * ii * jac;
         }
-        let v = [*s, *sd, *twists, pose[0], pose[1], local[0], local[1]];
+        // The families padded with zeros past the last node, as the generated code stores them
+        // (to a multiple of four).
+        fn pad<const P: usize>(f: &Family<f64, N>) -> Family<f64, P> {
+            core::array::from_fn(|c| core::array::from_fn(|k| if k < N { f[c][k] } else { 0.0 }))
+        }
+        let families = [s, sd, twists, &pose[0], &pose[1], &local[0], &local[1]];
+        let v = families.map(pad::<8>);
         let c = coriolis_nodes(&v, &ENDS, &PARENTS);
-        let m = mass_nodes(&[*s, pose[0], pose[1], local[0], local[1]], &ENDS, &PARENTS);
+        let [vs, _, _, va, vb, vl, vm] = v;
+        let m = mass_nodes(&[vs, va, vb, vl, vm], &ENDS, &PARENTS);
         for j in 0..N {
             for k in 0..N {
                 assert!(
@@ -518,12 +664,8 @@ mod tests {
                 );
             }
         }
-        // Families padded with zeros past the last node (as the generated code stores them, to
-        // a multiple of four) give the same matrices.
-        let pad = |f: &Family<f64, N>| -> Family<f64, 8> {
-            core::array::from_fn(|c| core::array::from_fn(|k| if k < N { f[c][k] } else { 0.0 }))
-        };
-        let padded = [s, sd, twists, &pose[0], &pose[1], &local[0], &local[1]].map(pad);
+        // More padding gives the same matrices: the padding is never read into an entry.
+        let padded = families.map(pad::<12>);
         assert_eq!(coriolis_nodes(&padded, &ENDS, &PARENTS), c);
         let [ps, _, _, pa, pb, pl, pm] = padded;
         assert_eq!(mass_nodes(&[ps, pa, pb, pl, pm], &ENDS, &PARENTS), m);
@@ -532,17 +674,26 @@ mod tests {
         assert_eq!(expected_m.iter().filter(|x| **x == 0.0).count(), 8);
     }
 
-    /// A tree of 5 nodes, numbered depth first: 0 → {1 → 2, 3 → 4}. Its pairs are the
-    /// ancestor-descendant ones; (1, 3), (2, 3), (2, 4), (1, 4) are not and stay zero. Each
-    /// entry checked against the dot products written out.
-    #[test]
-    fn entries_are_the_dot_products_of_ancestor_pairs() {
-        const N: usize = 5;
-        let ends = [5, 3, 3, 5, 5];
-        let mut v = [[[0.0f64; N]; 6]; 5];
+    /// `ends` of a tree given by its parents (`parents[k] < k`, `k` itself at a root), numbered
+    /// depth first: node j's descendants are `j + 1 .. ends[j]`.
+    fn ends_of<const N: usize>(parents: &[usize; N]) -> [usize; N] {
+        let mut ends: [usize; N] = core::array::from_fn(|j| j + 1);
+        for k in (0..N).rev() {
+            if parents[k] < k {
+                ends[parents[k]] = ends[parents[k]].max(ends[k]);
+            }
+        }
+        ends
+    }
+
+    /// Every entry of [`coriolis_pairs`] and [`mass_pairs`] against the dot products written out,
+    /// on a tree of `N` nodes with families stored for `P`.
+    fn check_pairs<const N: usize, const P: usize>(parents: &[usize; N]) {
+        let ends = ends_of(parents);
+        let mut v = [[[0.0f64; P]; 6]; 5];
         for (f, family) in v.iter_mut().enumerate() {
             for (c, comp) in family.iter_mut().enumerate() {
-                for (k, x) in comp.iter_mut().enumerate() {
+                for (k, x) in comp.iter_mut().enumerate().take(N) {
                     *x = ((f * 37 + c * 11 + k * 5) % 17) as f64 / 7.0 - 1.0;
                 }
             }
@@ -552,38 +703,55 @@ mod tests {
         };
         let ancestor = |j: usize, k: usize| j <= k && k < ends[j];
         let c = coriolis_pairs(&v, &ends);
+        let m = mass_pairs(&[v[0], v[3]], &ends);
+        let mut unrelated = 0;
         for j in 0..N {
             for k in 0..N {
-                let expected = if ancestor(j, k) {
-                    dot(0, j, 2, k)
+                let (expected, expected_m) = if ancestor(j, k) {
+                    (dot(0, j, 2, k), dot(0, j, 3, k))
                 } else if ancestor(k, j) {
-                    dot(3, j, 1, k) + dot(4, j, 0, k)
+                    (dot(3, j, 1, k) + dot(4, j, 0, k), dot(0, k, 3, j))
                 } else {
-                    0.0
+                    unrelated += 1;
+                    (0.0, 0.0)
                 };
                 assert!(
                     (c[(j, k)] - expected).abs() <= 1e-14,
                     "C[{j}][{k}] = {} against {expected}",
                     c[(j, k)]
                 );
+                assert!(
+                    (m[(j, k)] - expected_m).abs() <= 1e-14,
+                    "M[{j}][{k}] = {} against {expected_m}",
+                    m[(j, k)]
+                );
             }
         }
-        // Not every entry is trivially zero: the non-ancestor pairs are the only zeros.
-        assert_eq!(c.iter().filter(|x| **x == 0.0).count(), 8);
+        // Not every entry is trivially zero: the unrelated pairs are the only zeros.
+        assert_eq!(c.iter().filter(|x| **x == 0.0).count(), unrelated);
+        assert_eq!(m.iter().filter(|x| **x == 0.0).count(), unrelated);
+    }
 
-        let m = mass_pairs(&[v[0], v[3]], &ends);
-        for j in 0..N {
-            for k in 0..N {
-                let expected = if ancestor(j, k) {
-                    dot(0, j, 3, k)
-                } else if ancestor(k, j) {
-                    dot(0, k, 3, j)
-                } else {
-                    0.0
-                };
-                assert!((m[(j, k)] - expected).abs() <= 1e-14, "M[{j}][{k}]");
-            }
-        }
-        assert_eq!(m.iter().filter(|x| **x == 0.0).count(), 8);
+    /// A tree of 5 nodes, numbered depth first: 0 → {1 → 2, 3 → 4}. Its pairs are the
+    /// ancestor-descendant ones; (1, 3), (2, 3), (2, 4), (1, 4) are not and stay zero.
+    #[test]
+    fn entries_are_the_dot_products_of_ancestor_pairs() {
+        assert_eq!(ends_of(&PARENTS), ENDS);
+        check_pairs::<5, 8>(&PARENTS);
+        check_pairs::<5, 12>(&PARENTS);
+    }
+
+    /// Trees across several chunks of four rows: subtrees that start and end inside a chunk
+    /// and across chunk boundaries, a chain (every column's rows all ancestors or descendants),
+    /// a star (every node a child of the root), and a last chunk with a single row.
+    #[test]
+    fn pair_products_across_chunks() {
+        // 0 → {1 → {2 → 3, 4 → 5}, 6 → 7 → {8, 9 → 10}}.
+        check_pairs::<11, 12>(&[0, 0, 1, 2, 1, 4, 0, 6, 7, 7, 9]);
+        check_pairs::<11, 16>(&[0, 0, 1, 2, 1, 4, 0, 6, 7, 7, 9]);
+        check_pairs::<9, 12>(&core::array::from_fn(|k| k.saturating_sub(1)));
+        check_pairs::<9, 12>(&[0; 9]);
+        // Two roots.
+        check_pairs::<7, 8>(&[0, 0, 1, 3, 3, 4, 4]);
     }
 }

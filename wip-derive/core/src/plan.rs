@@ -187,14 +187,12 @@ pub enum PairKernel {
 }
 
 impl PairKernel {
-    /// How many nodes its families are stored for: the node kernels' families padded with zeros
-    /// to a multiple of four (the `f64` lanes of an AVX2 vector), so that their loops over the
-    /// nodes run whole vectors (`wip_runtime::__private::coriolis_nodes`).
+    /// How many nodes its families are stored for: padded with zeros to a multiple of four (the
+    /// `f64` lanes of an AVX2 vector), so that the loops over the nodes and the pair products
+    /// run whole vectors, with no node left to a scalar remainder
+    /// (`wip_runtime::__private::coriolis_nodes`, `coriolis_pairs`).
     pub fn stored_nodes(self, n: usize) -> usize {
-        match self {
-            PairKernel::CoriolisNodes | PairKernel::MassNodes => n.div_ceil(4) * 4,
-            PairKernel::Coriolis | PairKernel::Mass => n,
-        }
+        n.div_ceil(4) * 4
     }
 
     /// How many vectors each node has.

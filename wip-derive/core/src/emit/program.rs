@@ -324,7 +324,6 @@ impl Render<'_> {
     /// A program and its output as a function body.
     pub fn body(&self, instrs: &[Instr], output: &Output) -> TokenStream {
         if let Output::PairLoop { kernel, n, ends, .. } = output {
-            let vectors = self.stored(instrs, output);
             let parents = parents_of(ends).into_iter().map(u);
             let (n, ends) = (u(*n), ends.iter().map(|&e| u(e)));
             let parents = quote!(&{
@@ -336,23 +335,25 @@ impl Render<'_> {
                 __WIP_ENDS
             });
             let call = match kernel {
-                PairKernel::Coriolis => quote!(coriolis_pairs(&__wip_v, #ends)),
-                PairKernel::Mass => quote!(mass_pairs(&__wip_v, #ends)),
-                PairKernel::CoriolisNodes => quote!(coriolis_nodes(&__wip_v, #ends, #parents)),
-                PairKernel::MassNodes => quote!(mass_nodes(&__wip_v, #ends, #parents)),
+                PairKernel::Coriolis => quote!(coriolis_pairs(&__wip_out, #ends)),
+                PairKernel::Mass => quote!(mass_pairs(&__wip_out, #ends)),
+                PairKernel::CoriolisNodes => quote!(coriolis_nodes(&__wip_out, #ends, #parents)),
+                PairKernel::MassNodes => quote!(mass_nodes(&__wip_out, #ends, #parents)),
             };
-            return quote! {
-                let __wip_v = { #vectors };
-                ::wip_runtime::__private::#call
-            };
+            // The kernel reads the families where the stores wrote them: moved into a binding
+            // of their own first, they were copied (11 kB at 30 nodes) whenever the program was
+            // split into segments.
+            let call = quote!(::wip_runtime::__private::#call);
+            return self.stored(instrs, output, call);
         }
-        self.stored(instrs, output)
+        self.stored(instrs, output, quote!(__wip_out))
     }
 
-    fn stored(&self, instrs: &[Instr], output: &Output) -> TokenStream {
+    /// The program, its output assembled into `__wip_out`, and `tail` as the block's value.
+    fn stored(&self, instrs: &[Instr], output: &Output, tail: TokenStream) -> TokenStream {
         if let Some(stores) = self.stores(output) {
             if worth_splitting(instrs, &stores) {
-                return self.split(instrs, &stores);
+                return self.split(instrs, &stores, tail);
             }
             let code = self.instrs(instrs);
             let init = &stores.init;
@@ -361,7 +362,7 @@ impl Render<'_> {
                 #code
                 let mut __wip_out = #init;
                 #(#items)*
-                __wip_out
+                #tail
             };
         }
         let code = self.instrs(instrs);

@@ -233,8 +233,9 @@ impl Render<'_> {
     }
 
     /// A split program with its stores: the statements that declare `__wip_out`, fill it by
-    /// calling each segment, and end with it as the block's value.
-    pub fn split(&self, instrs: &[Instr], stores: &Stores) -> TokenStream {
+    /// calling each segment, and end with `tail` as the block's value (`__wip_out` itself, or
+    /// an expression that reads it).
+    pub fn split(&self, instrs: &[Instr], stores: &Stores, tail: TokenStream) -> TokenStream {
         let (segments, slots) = cut(instrs, stores);
         let slots = u(slots);
         let (ty, init) = (&stores.ty, &stores.init);
@@ -294,7 +295,7 @@ impl Render<'_> {
                 #module::#name::segment(#(#names,)* &mut __wip_t, &mut __wip_out);
             });
         }
-        out.extend(quote!(__wip_out));
+        out.extend(tail);
         out
     }
 }
