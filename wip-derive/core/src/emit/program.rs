@@ -349,6 +349,45 @@ impl Render<'_> {
         self.stored(instrs, output, quote!(__wip_out))
     }
 
+    /// An unsplit program's node families as one array expression after its code, every entry
+    /// the operand stored there or zero: written in place, where a zero-initialised array filled
+    /// by stores costs a `memset` of the whole (7.7 kB for a 30-link chain's M) before them.
+    fn families_literal(
+        &self,
+        code: TokenStream,
+        ty: &TokenStream,
+        kernel: PairKernel,
+        n: usize,
+        entries: &[(usize, usize, usize, Operand)],
+        tail: TokenStream,
+    ) -> TokenStream {
+        let mut table = vec![[const { Vec::new() }; 6]; kernel.vectors()];
+        for family in &mut table {
+            for component in family.iter_mut() {
+                *component = vec![None; kernel.stored_nodes(n)];
+            }
+        }
+        for &(v, c, node, op) in entries {
+            table[v][c][node] = Some(op);
+        }
+        let families = table.iter().map(|family| {
+            let components = family.iter().map(|component| {
+                let nodes = component.iter().map(|x| match x {
+                    Some(op) => self.operand(*op),
+                    None => quote!(__wip_zero),
+                });
+                quote!([#(#nodes),*])
+            });
+            quote!([#(#components),*])
+        });
+        quote! {
+            #code
+            let __wip_zero = ::wip_runtime::__private::nalgebra::zero::<T>();
+            let __wip_out: #ty = [#(#families),*];
+            #tail
+        }
+    }
+
     /// The program, its output assembled into `__wip_out`, and `tail` as the block's value.
     fn stored(&self, instrs: &[Instr], output: &Output, tail: TokenStream) -> TokenStream {
         if let Some(stores) = self.stores(output) {
@@ -356,6 +395,9 @@ impl Render<'_> {
                 return self.split(instrs, &stores, tail);
             }
             let code = self.instrs(instrs);
+            if let Output::PairLoop { kernel, n, entries, .. } = output {
+                return self.families_literal(code, &stores.ty, *kernel, *n, entries, tail);
+            }
             let init = &stores.init;
             let items = stores.items.iter().map(|s| &s.tokens);
             return quote! {
