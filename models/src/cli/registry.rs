@@ -4,7 +4,7 @@
 //! per joint, so B = I, regulated to q = 0 against gravity), `constrained!` for a model with
 //! `#[rolling]` or `#[constraint]` rows, or `unconstrained!` with a set-up function of its own (a
 //! set point, gains) like `planar_wip`. Every model's B(q) is the one it derives from its
-//! `#[input(...)]`s ([`Scenario::actuated`]); none is typed here.
+//! `#[input(...)]`s (`Scenario::actuated`); none is typed here.
 
 use std::f64::consts::{FRAC_PI_2, PI};
 

@@ -1,4 +1,4 @@
-//! Stage 2: [`ast::ModelDecl`] → [`model::Model`]: names resolved, links ordered parents first,
+//! Stage 2: [`crate::attr::ast::ModelDecl`] → [`crate::model::Model`]: names resolved, links ordered parents first,
 //! expressions lowered, and every rule below checked.
 //!
 //! Each check records its errors in the [`Ctxt`] and the others still run, so one build reports

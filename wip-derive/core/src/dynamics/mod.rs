@@ -177,10 +177,10 @@ fn inertias_and_kinematics(
     Ok((pseudo_inertias, kin))
 }
 
-/// As [`derive`], with a caller-configured symbolic context (e.g. another inline limit).
+/// As [`derive()`], with a caller-configured symbolic context (e.g. another inline limit).
 ///
 /// # Errors
-/// As [`derive`].
+/// As [`derive()`].
 pub fn derive_with(model: &Model, sym: Sym) -> Result<Derived, constraints::ConstraintError> {
     derive_in(model, sym, true)
 }

@@ -307,7 +307,7 @@ impl Sym {
         self.overflowed
     }
 
-    /// `true` if some sum or product would have exceeded [`Sym::term_cap`].
+    /// `true` if some sum or product would have exceeded the term cap (`Sym::term_cap`).
     pub fn exceeded(&self) -> bool {
         self.exceeded
     }

@@ -29,10 +29,10 @@
 //!
 //! # Stages
 //!
-//! [`document`] reads the XML into links and joints with their numbers, checking the tree and
-//! each element; [`declare`] welds fixed joints and writes the links, frames and inertias as the
-//! attribute language would ([`crate::attr::ast`]); [`geometry`] holds the rigid-body arithmetic
-//! both use.
+//! `document` reads the XML into links and joints with their numbers, checking the tree and
+//! each element; `declare` welds fixed joints and writes the links, frames and inertias as the
+//! attribute language would ([`crate::attr::ast`]); `geometry` holds the rigid-body arithmetic
+//! both use (the three private modules of this one).
 //!
 //! # Errors
 //!
