@@ -214,8 +214,22 @@ impl Render<'_> {
 
     fn statements(&self, instrs: &[Instr]) -> TokenStream {
         if instrs.len() <= GROUPED_FROM {
+            // In the order of creation or by dependency level, whichever keeps fewer values live
+            // (`live_span`): the compiler keeps close to the order it is given, and every value
+            // live past the sixteen registers is a store and a load. A Newton–Euler recursion
+            // creates each joint's quantities as the recursion reaches them and keeps them live
+            // until the backward pass reads them; by level, the 10-link chain's C q̇ + G keeps
+            // 63 values live on average instead of 83, and took 0.69 of its time (C q̇ 0.71;
+            // `scripts/pinocchio/ab.sh`, 24 rounds, unchanged functions 0.96-1.08).
+            let in_order: Vec<usize> = (0..instrs.len()).collect();
+            let by_level: Vec<usize> = levels(instrs).into_iter().flatten().collect();
+            let order = if live_span(instrs, &by_level) < live_span(instrs, &in_order) {
+                by_level
+            } else {
+                in_order
+            };
             let mut out = TokenStream::new();
-            for i in instrs {
+            for i in order.into_iter().map(|k| &instrs[k]) {
                 let (p, v) = (Self::pattern(i), self.value(i));
                 out.extend(quote!(let #p = #v;));
             }
@@ -671,8 +685,92 @@ fn levels(instrs: &[Instr]) -> Vec<Vec<usize>> {
     out
 }
 
+/// How long the locals a program defines stay live when its instructions run in `order`: the sum
+/// over them of the instructions from each one's definition to its last reader (to the end for
+/// one no instruction reads, an output).
+fn live_span(instrs: &[Instr], order: &[usize]) -> usize {
+    let size = instrs.iter().flat_map(defined).max().map_or(0, |l| l + 1);
+    let (mut defined_at, mut last_read) = (vec![None; size], vec![None; size]);
+    for (at, &k) in order.iter().enumerate() {
+        for d in defined(&instrs[k]) {
+            defined_at[d] = Some(at);
+        }
+    }
+    for (at, &k) in order.iter().enumerate() {
+        for op in reads(&instrs[k]) {
+            if let Operand::Local(l) = op {
+                if l < size && defined_at[l].is_some() {
+                    last_read[l] = Some(at);
+                }
+            }
+        }
+    }
+    defined_at
+        .iter()
+        .zip(&last_read)
+        .filter_map(|(d, r)| d.map(|d| r.unwrap_or(order.len()).saturating_sub(d)))
+        .sum()
+}
+
 /// Each node's parent in a tree numbered depth first whose node j's descendants are
 /// `j + 1 .. ends[j]`: the nearest j before k whose run holds k, or k itself at a root.
 fn parents_of(ends: &[usize]) -> Vec<usize> {
     (0..ends.len()).map(|k| (0..k).rev().find(|&j| ends[j] > k).unwrap_or(k)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `x1 = (q0 k0) k1`, `x3 = (q1 k0) k1`, `x4 = x1 + x3`: two chains and their sum.
+    fn two_chains() -> Vec<Instr> {
+        let (q, k, x) = (Operand::Q, Operand::Const, Operand::Local);
+        vec![
+            Instr::Mul { dst: 0, a: q(0), b: k(0) },
+            Instr::Mul { dst: 1, a: x(0), b: k(1) },
+            Instr::Mul { dst: 2, a: q(1), b: k(0) },
+            Instr::Mul { dst: 3, a: x(2), b: k(1) },
+            Instr::Sum { dst: 4, terms: vec![Term::plus(x(1)), Term::plus(x(3))] },
+        ]
+    }
+
+    /// The live spans counted by hand: in order x0 lives 1 instruction, x1 3, x2 1, x3 1 and the
+    /// output x4 1 (to the end); by level (both chains' first products first) 2, 2, 2, 1, 1.
+    #[test]
+    fn live_spans_of_the_two_orders() {
+        let instrs = two_chains();
+        let by_level: Vec<usize> = levels(&instrs).into_iter().flatten().collect();
+        assert_eq!(by_level, [0, 2, 1, 3, 4]);
+        assert_eq!(live_span(&instrs, &[0, 1, 2, 3, 4]), 7);
+        assert_eq!(live_span(&instrs, &by_level), 8);
+    }
+
+    /// Three values read together only after an unrelated chain: in order all three stay live
+    /// across the chain, by level their sum is taken before it and only the sum stays.
+    #[test]
+    fn level_order_takes_a_sum_of_early_values_early() {
+        let (q, k, x) = (Operand::Q, Operand::Const, Operand::Local);
+        let sum = |dst: usize, of: &[usize]| Instr::Sum {
+            dst,
+            terms: of.iter().map(|&l| Term::plus(x(l))).collect(),
+        };
+        // x0, x1, x2 = q0 k0, q1 k0, q2 k0; the chain x3 = q3 k1, x4 = x3 k1, x5 = x4 k1;
+        // x6 = x0 + x1 + x2; the output x7 = x6 + x5.
+        let instrs = vec![
+            Instr::Mul { dst: 0, a: q(0), b: k(0) },
+            Instr::Mul { dst: 1, a: q(1), b: k(0) },
+            Instr::Mul { dst: 2, a: q(2), b: k(0) },
+            Instr::Mul { dst: 3, a: q(3), b: k(1) },
+            Instr::Mul { dst: 4, a: x(3), b: k(1) },
+            Instr::Mul { dst: 5, a: x(4), b: k(1) },
+            sum(6, &[0, 1, 2]),
+            sum(7, &[6, 5]),
+        ];
+        let by_level: Vec<usize> = levels(&instrs).into_iter().flatten().collect();
+        assert_eq!(by_level, [0, 1, 2, 3, 4, 6, 5, 7]);
+        // In order: x0 6, x1 5, x2 4, x3 1, x4 1, x5 2, x6 1, x7 1 (to the end).
+        assert_eq!(live_span(&instrs, &[0, 1, 2, 3, 4, 5, 6, 7]), 21);
+        // By level: x0 5, x1 4, x2 3, x3 1, x4 2, x6 2, x5 1, x7 1.
+        assert_eq!(live_span(&instrs, &by_level), 19);
+    }
 }
