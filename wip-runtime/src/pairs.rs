@@ -89,8 +89,8 @@ fn write_chunk<T: Scalar, const N: usize>(column: &mut [T], r0: usize, values: [
 /// is an ancestor of k; its rows `k < j < ends[k]` are `descendant`; every other entry is zero.
 ///
 /// Each column runs whole chunks of [`LANES`] rows over the families' padded nodes: the chunk
-/// holding row k computes both products and selects per row, and the chunk holding the last
-/// descendant keeps the rows before it. The rows before k are computed without asking which of
+/// holding row k computes both products, writes the descendants' and then the ancestors' over
+/// its rows up to k, and the rows past the last descendant are zeroed after. The rows before k are computed without asking which of
 /// them are k's ancestors: in a chain (and along any unbranched path from a root) all are, and
 /// where a column has rows that are not (the subtrees of earlier siblings of k's ancestors,
 /// the earlier roots) they are zeroed after the column is written.
@@ -387,8 +387,8 @@ pub fn coriolis_nodes<T: Scalar, const N: usize, const P: usize>(
     sum_subtrees(&mut sums, parents);
     let half = nalgebra::convert::<f64, T>(0.5);
     for k in 0..P {
-        let node: [T; SUMS] = core::array::from_fn(|f| sums[f][k]);
-        let sum = |f: usize| node[f];
+        let at_k: [T; SUMS] = core::array::from_fn(|f| sums[f][k]);
+        let sum = |f: usize| at_k[f];
         let sk: [T; 6] = core::array::from_fn(|c| s[c][k]);
         let sdk: [T; 6] = core::array::from_fn(|c| sd[c][k]);
         let sg: [T; 6] = core::array::from_fn(sum);

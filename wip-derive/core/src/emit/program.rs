@@ -375,12 +375,7 @@ impl Render<'_> {
         entries: &[(usize, usize, usize, Operand)],
         tail: TokenStream,
     ) -> TokenStream {
-        let mut table = vec![[const { Vec::new() }; 6]; kernel.vectors()];
-        for family in &mut table {
-            for component in family.iter_mut() {
-                *component = vec![None; kernel.stored_nodes(n)];
-            }
-        }
+        let mut table = vec![vec![vec![None; kernel.stored_nodes(n)]; 6]; kernel.vectors()];
         for &(v, c, node, op) in entries {
             table[v][c][node] = Some(op);
         }
