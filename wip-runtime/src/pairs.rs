@@ -71,6 +71,17 @@ trait PairColumn<T> {
     fn descendant(&self, r0: usize) -> [T; LANES];
 }
 
+/// Marks one iteration of a loop over chunks, so that the compiler does not vectorise the loop
+/// itself: a chunk is already one vector, and LLVM, seeing a loop of at most `N / 4` iterations
+/// on a target with masked vector instructions (AVX-512), folds it into 8 chunks at a time with
+/// masked gathers and scatters (the 30-link M took 4.7 µs instead of 1.2 on an AMD Zen 5, 86 % of
+/// it in those). An opaque no-op with side effects is a call the loop vectoriser cannot widen,
+/// and it costs a store and nothing else; the four lanes of the chunk stay one vector.
+#[inline(always)]
+fn one_chunk() {
+    core::hint::black_box(0u8);
+}
+
 /// Writes a chunk of four rows from `r0` into a column of `N` rows (the rows past `N`, padding,
 /// dropped).
 #[inline(always)]
@@ -112,6 +123,7 @@ fn pair_columns<T: Scalar, const N: usize, const P: usize, C: PairColumn<T>>(
         let column = &mut out.as_mut_slice()[k * N..(k + 1) * N];
         let last = k / LANES;
         for chunk in 0..last {
+            one_chunk();
             let r0 = chunk * LANES;
             column[r0..r0 + LANES].copy_from_slice(&products.ancestor(r0));
         }
@@ -131,6 +143,7 @@ fn pair_columns<T: Scalar, const N: usize, const P: usize, C: PairColumn<T>>(
         // may write part of a chunk is compiled for half vectors.)
         let whole = chunks.min(N / LANES);
         for chunk in last + 1..whole {
+            one_chunk();
             let r0 = chunk * LANES;
             column[r0..r0 + LANES].copy_from_slice(&products.descendant(r0));
         }
