@@ -429,20 +429,40 @@ pub fn coriolis_nodes<T: Scalar, const N: usize, const P: usize>(
 }
 
 /// Each family's subtree sums, in place: children come after their parents, so one backward
-/// pass sums every subtree. A bad table (a parent not before its child) is skipped rather than
-/// indexed.
+/// pass sums every subtree, each node's children added in descending order. A bad table (a
+/// parent not before its child) is skipped rather than indexed.
+///
+/// A node's first child is the next node (numbered depth first), and in a chain it is its only
+/// one: its sum goes to its parent in registers (`carry`), the other children's through the
+/// parent's entry in memory. Added through memory alone, every node's sums waited for the
+/// store of its child's before they could be loaded, a store-to-load round trip per node on the
+/// chain's critical path, where the carry costs one addition.
 #[inline(always)]
 fn sum_subtrees<T: Scalar, const N: usize, const P: usize, const F: usize>(
     sums: &mut [[T; P]; F],
     parents: &[usize; N],
 ) {
+    let mut carry = [nalgebra::zero::<T>(); F];
+    let mut carried = false;
     for k in (0..N).rev() {
-        let p = parents[k];
-        if p < k {
-            for sum in sums.iter_mut() {
-                sum[p] += sum[k];
+        // Node k's own numbers plus its later children's, then its first child's, last.
+        let mut total: [T; F] = core::array::from_fn(|f| sums[f][k]);
+        if carried {
+            for (t, c) in total.iter_mut().zip(carry) {
+                *t += c;
             }
         }
+        for (sum, t) in sums.iter_mut().zip(total) {
+            sum[k] = t;
+        }
+        let p = parents[k];
+        carried = k > 0 && p == k - 1;
+        if p < k && !carried {
+            for (sum, t) in sums.iter_mut().zip(total) {
+                sum[p] += t;
+            }
+        }
+        carry = total;
     }
 }
 
@@ -745,6 +765,36 @@ mod tests {
         assert_eq!(m.iter().filter(|x| **x == 0.0).count(), unrelated);
     }
 
+    /// The subtree sums with the first child carried in registers are the sums added through
+    /// memory, bit for bit (the same additions in the same order), on a tree with branches,
+    /// runs, two roots and a bad entry (a parent after its child, skipped).
+    #[test]
+    fn subtree_sums_carry_the_first_child() {
+        const PARENTS: [usize; 12] = [0, 0, 1, 2, 1, 7, 0, 6, 8, 8, 9, 10];
+        let mut sums = [[0.0f64; 12]; 3];
+        for (f, family) in sums.iter_mut().enumerate() {
+            for (k, x) in family.iter_mut().enumerate() {
+                *x = 1.0 / (1.0 + (f * 12 + k) as f64) + (k as f64).sqrt();
+            }
+        }
+        let mut expected = sums;
+        for k in (0..12).rev() {
+            let p = PARENTS[k];
+            if p < k {
+                for sum in expected.iter_mut() {
+                    sum[p] += sum[k];
+                }
+            }
+        }
+        sum_subtrees(&mut sums, &PARENTS);
+        assert_eq!(sums, expected);
+        // Node 0's sums are those of nodes 0..8 but 5 (whose parent, 7, comes after it; node 8
+        // is the second root).
+        let own = |k: usize| 1.0 / (1.0 + k as f64) + (k as f64).sqrt();
+        let direct: f64 = (0..8).filter(|&k| k != 5).map(own).sum();
+        assert!((sums[0][0] - direct).abs() <= 1e-14 * direct);
+    }
+
     /// A tree of 5 nodes, numbered depth first: 0 → {1 → 2, 3 → 4}. Its pairs are the
     /// ancestor-descendant ones; (1, 3), (2, 3), (2, 4), (1, 4) are not and stay zero.
     #[test]
@@ -764,6 +814,11 @@ mod tests {
         check_pairs::<11, 16>(&[0, 0, 1, 2, 1, 4, 0, 6, 7, 7, 9]);
         check_pairs::<9, 12>(&core::array::from_fn(|k| k.saturating_sub(1)));
         check_pairs::<9, 12>(&[0; 9]);
+        // A chain and a star of 13 nodes in four chunks, a tree of 11 with three chunks of
+        // padding.
+        check_pairs::<13, 16>(&core::array::from_fn(|k| k.saturating_sub(1)));
+        check_pairs::<13, 16>(&[0; 13]);
+        check_pairs::<11, 24>(&[0, 0, 1, 2, 1, 4, 0, 6, 7, 7, 9]);
         // Two roots.
         check_pairs::<7, 8>(&[0, 0, 1, 3, 3, 4, 4]);
     }
