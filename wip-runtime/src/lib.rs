@@ -58,7 +58,9 @@ pub mod __private {
     pub use core;
     pub use nalgebra;
 
-    pub use crate::pairs::{coriolis_nodes, coriolis_pairs, mass_nodes, mass_pairs};
+    pub use crate::pairs::{
+        constant_families, coriolis_nodes, coriolis_pairs, mass_nodes, mass_pairs, split_families,
+    };
     pub use crate::trig::{sin_cos, sin_cos_all};
 
     /// `a · b + c`, fused into one instruction with one rounding for `f64` where the target has

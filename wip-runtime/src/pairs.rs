@@ -187,6 +187,30 @@ pub fn coriolis_pairs<T: Scalar, const N: usize, const P: usize>(
 /// Node `k`'s six numbers of a family stored component by component.
 type Family<T, const N: usize> = [[T; N]; 6];
 
+/// The `F` families stored in the constants `k` from slot `start` on, family by family,
+/// component by component (the node kernels' node-frame inertias, which depend on the
+/// parameters only). The generated code's `start` lies within `k`, so the conversion is checked
+/// once and folded; a block that did not fit would panic, never read past the constants.
+#[inline(always)]
+pub fn constant_families<T, const K: usize, const P: usize, const F: usize>(
+    k: &[T; K],
+    start: usize,
+) -> &[Family<T, P>; F] {
+    let (rows, _) = k[start..start + F * 6 * P].as_chunks::<P>();
+    let (families, _) = rows.as_chunks::<6>();
+    families.first_chunk::<F>().expect("the families' block within the constants")
+}
+
+/// The first `C` and the last `L` of `V = C + L` families, as two arrays.
+#[inline(always)]
+pub fn split_families<T, const P: usize, const V: usize, const C: usize, const L: usize>(
+    v: &[Family<T, P>; V],
+) -> (&[Family<T, P>; C], &[Family<T, P>; L]) {
+    const { assert!(C + L == V, "the families split in two") };
+    let (computed, rest) = v.split_first_chunk::<C>().expect("C of the V families");
+    (computed, rest.first_chunk::<L>().expect("L of the V families"))
+}
+
 /// [`coriolis_pairs`] of the families one by one.
 #[inline(always)]
 fn pairs_of<T: Scalar, const N: usize, const P: usize>(
@@ -319,7 +343,7 @@ fn family<T, const P: usize, const F: usize>(sums: &[[T; P]; F], first: usize) -
 /// momentum `h = I v` (6).
 const SUMS: usize = 25;
 
-/// `C` from the node vectors `v = [S, Ṡ, V, R₀₁, R₂p, Σ, (h, m)]` (each
+/// `C` from the node vectors `v = [S, Ṡ, V, R₀₁, R₂p]` and `local = [Σ, (h, m)]` (each
 /// `v[f][component][node]`) of a tree whose node j's descendants are `j + 1 .. ends[j]` and
 /// whose node k's parent is `parents[k]` (`k` itself at a root): in ground coordinates each
 /// node's motion axis S, its rate `Ṡ = v_parent × S` and its twist `V = [ω; v]`; the node
@@ -344,12 +368,14 @@ const SUMS: usize = 25;
 /// node left to a scalar remainder (a third of the work at 6 nodes); the padding is computed on
 /// (zeros, no division) and never read into an entry.
 pub fn coriolis_nodes<T: Scalar, const N: usize, const P: usize>(
-    v: &[Family<T, P>; 7],
+    v: &[Family<T, P>; 5],
+    local: &[Family<T, P>; 2],
     ends: &[usize; N],
     parents: &[usize; N],
 ) -> SMatrix<T, N, N> {
     const { assert!(P >= N, "the families hold every node") };
-    let [s, sd, twist, pose_a, pose_b, local_sigma, local_moment] = v;
+    let [s, sd, twist, pose_a, pose_b] = v;
+    let [local_sigma, local_moment] = local;
     let zero = nalgebra::zero::<T>();
     // sums[f][k]: Σ (0..6), first moment (6..9), mass (9), Σ̇ (10..16), its first moment
     // (16..19), h (19..25); the ground pseudo-inertias first, then their rates and momenta.
@@ -466,17 +492,20 @@ fn sum_subtrees<T: Scalar, const N: usize, const P: usize, const F: usize>(
     }
 }
 
-/// `M` from the node vectors `v = [S, R₀₁, R₂p, Σ, (h, m)]` (as for [`coriolis_nodes`]): the
+/// `M` from the node vectors `v = [S, R₀₁, R₂p]` and `local = [Σ, (h, m)]` (as for
+/// [`coriolis_nodes`]): the
 /// ground pseudo-inertias of the nodes' bodies, their subtree sums `I^C` and `I^C S` in a loop
 /// over the nodes, then the products of [`mass_pairs`]; padded families as for
 /// [`coriolis_nodes`].
 pub fn mass_nodes<T: Scalar, const N: usize, const P: usize>(
-    v: &[Family<T, P>; 5],
+    v: &[Family<T, P>; 3],
+    local: &[Family<T, P>; 2],
     ends: &[usize; N],
     parents: &[usize; N],
 ) -> SMatrix<T, N, N> {
     const { assert!(P >= N, "the families hold every node") };
-    let [s, pose_a, pose_b, local_sigma, local_moment] = v;
+    let [s, pose_a, pose_b] = v;
+    let [local_sigma, local_moment] = local;
     // The ground pseudo-inertias, then their subtree sums in place: I^C.
     // (I^C S written over I^C once read, as in [`coriolis_nodes`].)
     let mut sums = [[nalgebra::zero::<T>(); P]; 10];
@@ -678,9 +707,16 @@ mod tests {
         }
         let families = [s, sd, twists, &pose[0], &pose[1], &local[0], &local[1]];
         let v = families.map(pad::<8>);
-        let c = coriolis_nodes(&v, &ENDS, &PARENTS);
-        let [vs, _, _, va, vb, vl, vm] = v;
-        let m = mass_nodes(&[vs, va, vb, vl, vm], &ENDS, &PARENTS);
+        // The node-frame inertias as the generated code reads them, from its constants.
+        let mut constants = [0.0; 3 + 2 * 6 * 8];
+        constants[3..].copy_from_slice(v[5..].as_flattened().as_flattened());
+        let local = constant_families(&constants, 3);
+        assert_eq!(local, &[v[5], v[6]]);
+        let (computed, split) = split_families::<_, 8, 7, 5, 2>(&v);
+        assert_eq!(split, local);
+        let c = coriolis_nodes(computed, local, &ENDS, &PARENTS);
+        let [vs, _, _, va, vb, _, _] = v;
+        let m = mass_nodes(&[vs, va, vb], local, &ENDS, &PARENTS);
         for j in 0..N {
             for k in 0..N {
                 assert!(
@@ -699,9 +735,9 @@ mod tests {
         }
         // More padding gives the same matrices: the padding is never read into an entry.
         let padded = families.map(pad::<12>);
-        assert_eq!(coriolis_nodes(&padded, &ENDS, &PARENTS), c);
-        let [ps, _, _, pa, pb, pl, pm] = padded;
-        assert_eq!(mass_nodes(&[ps, pa, pb, pl, pm], &ENDS, &PARENTS), m);
+        let [ps, psd, pt, pa, pb, pl, pm] = padded;
+        assert_eq!(coriolis_nodes(&[ps, psd, pt, pa, pb], &[pl, pm], &ENDS, &PARENTS), c);
+        assert_eq!(mass_nodes(&[ps, pa, pb], &[pl, pm], &ENDS, &PARENTS), m);
         // The non-ancestor pairs are zero on both sides, and nothing else is.
         assert_eq!(expected.iter().filter(|x| **x == 0.0).count(), 8);
         assert_eq!(expected_m.iter().filter(|x| **x == 0.0).count(), 8);

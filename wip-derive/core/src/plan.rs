@@ -161,11 +161,16 @@ pub enum Output {
     /// M or C from per-node vectors (see `dynamics::coriolis::CoriolisPairs`): the listed
     /// `(vector, component, node, value)`, zero elsewhere, then `kernel`'s loop over the node
     /// pairs, node j's descendants being `j + 1 .. ends[j]`.
+    /// The node kernels' node-frame inertia families (parameters only) are not stored by the
+    /// program: with `constant_families: Some(first)` the kernel reads them from the constants,
+    /// `kernel.vectors() - kernel.computed_vectors()` families of `6 · stored_nodes(n)` numbers
+    /// from slot `first` on, component by component (see [`constant_families`]).
     PairLoop {
         kernel: PairKernel,
         n: usize,
         entries: Vec<(usize, usize, usize, Operand)>,
         ends: Vec<usize>,
+        constant_families: Option<usize>,
     },
     /// Each link's pseudo-inertia (row-major) and the gravity vector.
     Inertias { links: Vec<[Operand; 16]>, gravity: [Operand; 3] },
@@ -202,6 +207,16 @@ impl PairKernel {
             PairKernel::CoriolisNodes => 7,
             PairKernel::Mass => 2,
             PairKernel::MassNodes => 5,
+        }
+    }
+
+    /// How many of them the program computes: all but the node kernels' last two, the
+    /// node-frame inertias `Σ` and `(h, m)`, which depend on the parameters only and are read
+    /// from the constants ([`constant_families`]).
+    pub fn computed_vectors(self) -> usize {
+        match self {
+            PairKernel::CoriolisNodes | PairKernel::MassNodes => self.vectors() - 2,
+            PairKernel::Coriolis | PairKernel::Mass => self.vectors(),
         }
     }
 }
@@ -488,7 +503,13 @@ fn pair_vectors(
             }
         }
     }
-    Output::PairLoop { kernel, n: ends.len(), entries, ends: ends.to_vec() }
+    Output::PairLoop {
+        kernel,
+        n: ends.len(),
+        entries,
+        ends: ends.to_vec(),
+        constant_families: None,
+    }
 }
 
 /// M or C from per-node kinematics and node-frame inertias (`dynamics::coriolis::CoriolisNodes`,
@@ -856,7 +877,16 @@ pub fn plan(d: &Derived) -> Plan {
         });
     }
     let mut s = Scheduler::new(sym, Level::Parameter, &mut pconsts);
-    let slots: Vec<Operand> = consts.polys().iter().map(|p| s.value(p)).collect();
+    let mut slots: Vec<Operand> = consts.polys().iter().map(|p| s.value(p)).collect();
+    let blocks = constant_families(&mut plan, slots.len());
+    let copies: Vec<Operand> = blocks
+        .into_iter()
+        .map(|op| match op {
+            Operand::Const(i) => slots[i],
+            other => other,
+        })
+        .collect();
+    slots.extend(copies);
     plan.constant_count = slots.len();
     let instrs = std::mem::take(&mut s.instrs);
     let ops = count_ops(&instrs);
@@ -869,6 +899,59 @@ pub fn plan(d: &Derived) -> Plan {
         ops,
     });
     plan
+}
+
+/// Moves the node kernels' node-frame inertia families into the constants: for each node-loop
+/// M or C, the block of its families `Σ` and `(h, m)` as the kernel reads them (family by
+/// family, component by component, node by node, zero padded to the stored nodes), appended
+/// after the table's `first` slots, once for all the functions whose blocks are equal (M's and
+/// C's are). Returns the blocks' entries, each a slot of the table or a literal; each function's
+/// output records where its block starts.
+///
+/// The families depend on the parameters only, so `prepare` computes them once; built on every
+/// call they were a load and a store per number (`6 · 2 · 32` stores for a 30-link chain, a
+/// quarter of its M's program).
+fn constant_families(plan: &mut Plan, first: usize) -> Vec<Operand> {
+    let zero = Operand::Lit(crate::sym::Rational::ZERO);
+    let mut blocks: Vec<Operand> = Vec::new();
+    let mut starts: Vec<(Vec<Operand>, usize)> = Vec::new();
+    for f in &mut plan.functions {
+        let Body::Program {
+            output: Output::PairLoop { kernel, n, entries, constant_families, .. },
+            ..
+        } = &mut f.body
+        else {
+            continue;
+        };
+        let computed = kernel.computed_vectors();
+        let stored = kernel.stored_nodes(*n);
+        let families = kernel.vectors() - computed;
+        if families == 0 {
+            continue;
+        }
+        let mut block = vec![zero; families * 6 * stored];
+        let mut parameters_only = true;
+        for &(v, c, node, op) in entries.iter().filter(|e| e.0 >= computed) {
+            parameters_only &= matches!(op, Operand::Const(_) | Operand::Lit(_));
+            block[((v - computed) * 6 + c) * stored + node] = op;
+        }
+        // (The node forms are planned only for parameter-level inertias; a function whose
+        // families are not keeps them in its program.)
+        if !parameters_only {
+            continue;
+        }
+        let start = match starts.iter().find(|(b, _)| *b == block) {
+            Some(&(_, start)) => start,
+            None => {
+                let start = first + blocks.len();
+                blocks.extend(block.iter().copied());
+                starts.push((block, start));
+                start
+            }
+        };
+        *constant_families = Some(start);
+    }
+    blocks
 }
 
 /// The sparse factorization `M = Lᵀ D L` of the planned M: for each row k the columns of its
@@ -1328,6 +1411,7 @@ mod tests {
             n: 4,
             entries: Vec::new(),
             ends: vec![4, 3, 3, 4],
+            constant_families: None,
         };
         let (fill, _) = sparse_factorization(&plan_with_mass_matrix(pairs), 4);
         assert_eq!(fill, vec![vec![], vec![0], vec![1, 0], vec![0]]);

@@ -11,8 +11,9 @@
 use wip_derive_core::check::from_derive_input;
 use wip_derive_core::dynamics::{derive, Derived};
 use wip_derive_core::plan::{plan, sparse_factorization, Body, Form, Output, Plan};
-use wip_derive_core::schedule::count_ops;
+use wip_derive_core::schedule::{count_ops, Operand};
 use wip_derive_core::sym::eval::Env;
+use wip_derive_core::sym::rational::Rational;
 use wip_rng::Rng;
 
 mod common;
@@ -149,6 +150,7 @@ fn every_function_is_planned_and_counted(name: &str, p: &Plan) {
     ] {
         assert!(p.get(f).is_some(), "{name}: no plan for {f}");
     }
+    node_frame_inertias_are_constants(name, p);
     for f in &p.functions {
         if let Body::Program { instrs, output, .. } = &f.body {
             if matches!(output, Output::PairLoop { .. }) {
@@ -163,6 +165,45 @@ fn every_function_is_planned_and_counted(name: &str, p: &Plan) {
     let cv = p.get("coriolis_vector").expect("planned").ops.cost();
     let nle = p.get("nonlinear_effects").expect("planned").ops.cost();
     assert!(cv <= nle, "{name}: C q̇ costs {cv}, C q̇ + G {nle}");
+}
+
+/// The node kernels read the node-frame inertias from the constants: every node-loop program's
+/// families `Σ` and `(h, m)` have a block there, and each of the block's entries is the value
+/// the program would have stored (the slot it copies, a literal, or zero for the padding).
+fn node_frame_inertias_are_constants(name: &str, p: &Plan) {
+    let Some(Body::Program { output: Output::Constants(slots), .. }) =
+        p.get("constants").map(|f| &f.body)
+    else {
+        panic!("{name}: no constants");
+    };
+    for f in &p.functions {
+        let Body::Program {
+            output: Output::PairLoop { kernel, n, entries, constant_families, .. },
+            ..
+        } = &f.body
+        else {
+            continue;
+        };
+        let computed = kernel.computed_vectors();
+        if computed == kernel.vectors() {
+            assert_eq!(*constant_families, None, "{name}: {}", f.name);
+            continue;
+        }
+        let start =
+            constant_families.unwrap_or_else(|| panic!("{name}: {} keeps its inertias", f.name));
+        let stored = kernel.stored_nodes(*n);
+        let block = &slots[start..start + (kernel.vectors() - computed) * 6 * stored];
+        let zero = Operand::Lit(Rational::ZERO);
+        let mut expected = vec![zero; block.len()];
+        for &(v, c, node, op) in entries.iter().filter(|e| e.0 >= computed) {
+            expected[((v - computed) * 6 + c) * stored + node] = match op {
+                Operand::Const(i) => slots[i],
+                other => other,
+            };
+        }
+        assert_eq!(block, &expected[..], "{name}: {}", f.name);
+        assert!(block.iter().any(|op| *op != zero), "{name}: {} has inertias", f.name);
+    }
 }
 
 /// The largest `|lagrangian − recursive|` over `pairs`, and the largest `|lagrangian|` (at least

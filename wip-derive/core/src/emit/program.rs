@@ -337,8 +337,9 @@ impl Render<'_> {
 
     /// A program and its output as a function body.
     pub fn body(&self, instrs: &[Instr], output: &Output) -> TokenStream {
-        if let Output::PairLoop { kernel, n, ends, .. } = output {
+        if let Output::PairLoop { kernel, n, ends, constant_families, .. } = output {
             let parents = parents_of(ends).into_iter().map(u);
+            let stored = kernel.stored_nodes(*n);
             let (n, ends) = (u(*n), ends.iter().map(|&e| u(e)));
             let parents = quote!(&{
                 const __WIP_PARENTS: [usize; #n] = [#(#parents),*];
@@ -348,16 +349,42 @@ impl Render<'_> {
                 const __WIP_ENDS: [usize; #n] = [#(#ends),*];
                 __WIP_ENDS
             });
-            let call = match kernel {
-                PairKernel::Coriolis => quote!(coriolis_pairs(&__wip_out, #ends)),
-                PairKernel::Mass => quote!(mass_pairs(&__wip_out, #ends)),
-                PairKernel::CoriolisNodes => quote!(coriolis_nodes(&__wip_out, #ends, #parents)),
-                PairKernel::MassNodes => quote!(mass_nodes(&__wip_out, #ends, #parents)),
-            };
+            let private = quote!(::wip_runtime::__private);
             // The kernel reads the families where the stores wrote them: moved into a binding
             // of their own first, they were copied (11 kB at 30 nodes) whenever the program was
-            // split into segments.
-            let call = quote!(::wip_runtime::__private::#call);
+            // split into segments. The node kernels' node-frame inertias come from the
+            // constants where the plan put them there, else from the program's last families.
+            let call = match kernel {
+                PairKernel::Coriolis => quote!(#private::coriolis_pairs(&__wip_out, #ends)),
+                PairKernel::Mass => quote!(#private::mass_pairs(&__wip_out, #ends)),
+                PairKernel::CoriolisNodes | PairKernel::MassNodes => {
+                    let name = if *kernel == PairKernel::CoriolisNodes {
+                        quote!(coriolis_nodes)
+                    } else {
+                        quote!(mass_nodes)
+                    };
+                    match constant_families {
+                        Some(start) => {
+                            let start = u(*start);
+                            quote!(#private::#name(
+                                &__wip_out,
+                                #private::constant_families(__wip_k, #start),
+                                #ends,
+                                #parents,
+                            ))
+                        }
+                        None => {
+                            let (v, c) = (kernel.vectors(), kernel.computed_vectors());
+                            let (p, l, v, c) = (u(stored), u(v - c), u(v), u(c));
+                            quote!({
+                                let (__wip_v, __wip_l) =
+                                    #private::split_families::<T, #p, #v, #c, #l>(&__wip_out);
+                                #private::#name(__wip_v, __wip_l, #ends, #parents)
+                            })
+                        }
+                    }
+                }
+            };
             return self.stored(instrs, output, call);
         }
         self.stored(instrs, output, quote!(__wip_out))
@@ -370,13 +397,15 @@ impl Render<'_> {
         &self,
         code: TokenStream,
         ty: &TokenStream,
-        kernel: PairKernel,
-        n: usize,
-        entries: &[(usize, usize, usize, Operand)],
+        output: &Output,
         tail: TokenStream,
     ) -> TokenStream {
-        let mut table = vec![vec![vec![None; kernel.stored_nodes(n)]; 6]; kernel.vectors()];
-        for &(v, c, node, op) in entries {
+        let Output::PairLoop { kernel, n, entries, constant_families, .. } = output else {
+            unreachable!("families of a pair loop")
+        };
+        let families = stored_families(*kernel, *constant_families);
+        let mut table = vec![vec![vec![None; kernel.stored_nodes(*n)]; 6]; families];
+        for &(v, c, node, op) in entries.iter().filter(|e| e.0 < families) {
             table[v][c][node] = Some(op);
         }
         let families = table.iter().map(|family| {
@@ -404,8 +433,8 @@ impl Render<'_> {
                 return self.split(instrs, &stores, tail);
             }
             let code = self.instrs(instrs);
-            if let Output::PairLoop { kernel, n, entries, .. } = output {
-                return self.families_literal(code, &stores.ty, *kernel, *n, entries, tail);
+            if let Output::PairLoop { .. } = output {
+                return self.families_literal(code, &stores.ty, output, tail);
             }
             let init = &stores.init;
             let items = stores.items.iter().map(|s| &s.tokens);
@@ -525,9 +554,10 @@ impl Render<'_> {
                     items: items.collect(),
                 }
             }
-            Output::PairLoop { kernel, n, entries, .. } => {
-                let (n, vectors) = (u(kernel.stored_nodes(*n)), u(kernel.vectors()));
-                let items = entries.iter().map(|&(v, c, node, op)| {
+            Output::PairLoop { kernel, n, entries, constant_families, .. } => {
+                let families = stored_families(*kernel, *constant_families);
+                let (n, vectors) = (u(kernel.stored_nodes(*n)), u(families));
+                let items = entries.iter().filter(|e| e.0 < families).map(|&(v, c, node, op)| {
                     let (x, v, c, node) = (self.operand(op), u(v), u(c), u(node));
                     store(quote!(__wip_out[#v][#c][#node] = #x;), op)
                 });
@@ -705,6 +735,15 @@ fn live_span(instrs: &[Instr], order: &[usize]) -> usize {
         .zip(&last_read)
         .filter_map(|(d, r)| d.map(|d| r.unwrap_or(order.len()).saturating_sub(d)))
         .sum()
+}
+
+/// How many of a pair loop's families its program stores: all, or the computed ones where the
+/// node-frame inertias come from the constants.
+fn stored_families(kernel: PairKernel, constant_families: Option<usize>) -> usize {
+    match constant_families {
+        Some(_) => kernel.computed_vectors(),
+        None => kernel.vectors(),
+    }
 }
 
 /// Each node's parent in a tree numbered depth first whose node j's descendants are
