@@ -534,33 +534,53 @@ pub fn mass_pairs<T: Scalar, const N: usize, const P: usize>(
     mass_pairs_of::<T, N, P>(s, a, ends)
 }
 
-/// [`mass_pairs`] of the families one by one.
+/// [`mass_pairs`] of the families one by one: the upper triangle in chunks of rows, as for
+/// [`pair_columns`]' ancestors, then mirrored. (The descendants' products computed in chunks
+/// too took as long again, and the chunk holding the diagonal, computed both ways and written
+/// twice, more than either: LLVM left its four rows to scalar code.)
 #[inline(always)]
 fn mass_pairs_of<T: Scalar, const N: usize, const P: usize>(
     s: &Family<T, P>,
     a: &Family<T, P>,
     ends: &[usize; N],
 ) -> SMatrix<T, N, N> {
-    // M_jk = S_j · (I^C S)_k for the ancestors j ≤ k, (I^C S)_j · S_k for the descendants.
-    /// Column k of M.
-    struct Column<'a, T, const P: usize> {
-        /// `(I^C S)_k`, `S_k`.
-        a: [T; 6],
-        s: [T; 6],
-        /// The families the rows read: `S`, `I^C S`.
-        rows: [&'a Family<T, P>; 2],
-    }
-    impl<T: Scalar, const P: usize> PairColumn<T> for Column<'_, T, P> {
-        #[inline(always)]
-        fn ancestor(&self, r0: usize) -> [T; LANES] {
-            dot_chunk(&self.a, self.rows[0], r0)
+    const { assert!(P >= N && P.is_multiple_of(LANES), "the families hold whole chunks of nodes") };
+    let zero = nalgebra::zero::<T>();
+    let mut out = SMatrix::<T, N, N>::zeros();
+    // The upper triangle column by column, M_jk = S_j · (I^C S)_k for the rows j ≤ k, in whole
+    // chunks: the chunk holding the diagonal is written whole, its rows past k (products that
+    // are no entry of M) overwritten by the mirror below. The least end of the rows up to k:
+    // k's rows before it are all its ancestors iff it exceeds k.
+    let mut least_end = N;
+    for k in 0..N {
+        least_end = least_end.min(ends[k]);
+        let ak = node(a, k);
+        let column = &mut out.as_mut_slice()[k * N..(k + 1) * N];
+        let last = k / LANES;
+        for chunk in 0..last {
+            one_chunk();
+            let r0 = chunk * LANES;
+            column[r0..r0 + LANES].copy_from_slice(&dot_chunk(&ak, s, r0));
         }
-        #[inline(always)]
-        fn descendant(&self, r0: usize) -> [T; LANES] {
-            dot_chunk(&self.s, self.rows[1], r0)
+        write_chunk::<T, N>(column, last * LANES, dot_chunk(&ak, s, last * LANES));
+        if least_end <= k {
+            for (j, o) in column[..k].iter_mut().enumerate() {
+                if ends[j] <= k {
+                    *o = zero;
+                }
+            }
         }
     }
-    pair_columns::<T, N, P, _>(ends, |k| Column { a: node(a, k), s: node(s, k), rows: [s, a] })
+    // The lower triangle from the upper: M_kj = M_jk, the same six products added in the same
+    // order as (I^C S)_j · S_k (multiplication commutes exactly), so the matrix is what the
+    // descendants' products gave, at half the products.
+    for k in 0..N {
+        one_chunk();
+        for j in k + 1..N {
+            out[(j, k)] = out[(k, j)];
+        }
+    }
+    out
 }
 
 #[cfg(test)]
