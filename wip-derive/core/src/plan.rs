@@ -164,7 +164,7 @@ pub enum Output {
     /// The node kernels' node-frame inertia families (parameters only) are not stored by the
     /// program: with `constant_families: Some(first)` the kernel reads them from the constants,
     /// `kernel.vectors() - kernel.computed_vectors()` families of `6 · stored_nodes(n)` numbers
-    /// from slot `first` on, component by component (see [`constant_families`]).
+    /// from slot `first` on, component by component (see `plan::constant_families`).
     PairLoop {
         kernel: PairKernel,
         n: usize,
@@ -212,7 +212,7 @@ impl PairKernel {
 
     /// How many of them the program computes: all but the node kernels' last two, the
     /// node-frame inertias `Σ` and `(h, m)`, which depend on the parameters only and are read
-    /// from the constants ([`constant_families`]).
+    /// from the constants (`plan::constant_families`).
     pub fn computed_vectors(self) -> usize {
         match self {
             PairKernel::CoriolisNodes | PairKernel::MassNodes => self.vectors() - 2,
