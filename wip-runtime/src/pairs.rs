@@ -95,6 +95,30 @@ fn write_chunk<T: Scalar, const N: usize>(column: &mut [T], r0: usize, values: [
     }
 }
 
+/// Column k's rows `0 .. 4 · (k / 4)`, the whole chunks before the one holding row k, from
+/// `products` of each chunk's first row.
+#[inline(always)]
+fn ancestor_chunks<T: Scalar>(column: &mut [T], k: usize, products: impl Fn(usize) -> [T; LANES]) {
+    for chunk in 0..k / LANES {
+        one_chunk();
+        let r0 = chunk * LANES;
+        column[r0..r0 + LANES].copy_from_slice(&products(r0));
+    }
+}
+
+/// Zeroes column k's rows before k that are not k's ancestors (their runs end at or before k),
+/// if any are: `least_end`, the least end of the rows up to k, exceeds k when all are.
+#[inline(always)]
+fn zero_unrelated<T: Scalar>(column: &mut [T], k: usize, least_end: usize, ends: &[usize]) {
+    if least_end <= k {
+        for (j, o) in column[..k].iter_mut().enumerate() {
+            if ends[j] <= k {
+                *o = nalgebra::zero::<T>();
+            }
+        }
+    }
+}
+
 /// The pair products of a tree whose node j's descendants are `j + 1 .. ends[j]`, column by
 /// column (the result is column-major): column k's rows `j ≤ k` are `ancestor`, kept where j
 /// is an ancestor of k; its rows `k < j < ends[k]` are `descendant`; every other entry is zero.
@@ -122,11 +146,7 @@ fn pair_columns<T: Scalar, const N: usize, const P: usize, C: PairColumn<T>>(
         let products = column_of(k);
         let column = &mut out.as_mut_slice()[k * N..(k + 1) * N];
         let last = k / LANES;
-        for chunk in 0..last {
-            one_chunk();
-            let r0 = chunk * LANES;
-            column[r0..r0 + LANES].copy_from_slice(&products.ancestor(r0));
-        }
+        ancestor_chunks(column, k, |r0| products.ancestor(r0));
         // The chunk holding row k: its rows up to k from the ancestors' products, the rest
         // from the descendants'.
         let r0 = last * LANES;
@@ -153,13 +173,7 @@ fn pair_columns<T: Scalar, const N: usize, const P: usize, C: PairColumn<T>>(
         for o in &mut column[end..(chunks.max(last + 1) * LANES).min(N)] {
             *o = zero;
         }
-        if least_end <= k {
-            for (j, o) in column[..k].iter_mut().enumerate() {
-                if ends[j] <= k {
-                    *o = zero;
-                }
-            }
-        }
+        zero_unrelated(column, k, least_end, ends);
     }
     out
 }
@@ -545,7 +559,6 @@ fn mass_pairs_of<T: Scalar, const N: usize, const P: usize>(
     ends: &[usize; N],
 ) -> SMatrix<T, N, N> {
     const { assert!(P >= N && P.is_multiple_of(LANES), "the families hold whole chunks of nodes") };
-    let zero = nalgebra::zero::<T>();
     let mut out = SMatrix::<T, N, N>::zeros();
     // The upper triangle column by column, M_jk = S_j · (I^C S)_k for the rows j ≤ k, in whole
     // chunks: the chunk holding the diagonal is written whole, its rows past k (products that
@@ -556,20 +569,10 @@ fn mass_pairs_of<T: Scalar, const N: usize, const P: usize>(
         least_end = least_end.min(ends[k]);
         let ak = node(a, k);
         let column = &mut out.as_mut_slice()[k * N..(k + 1) * N];
-        let last = k / LANES;
-        for chunk in 0..last {
-            one_chunk();
-            let r0 = chunk * LANES;
-            column[r0..r0 + LANES].copy_from_slice(&dot_chunk(&ak, s, r0));
-        }
-        write_chunk::<T, N>(column, last * LANES, dot_chunk(&ak, s, last * LANES));
-        if least_end <= k {
-            for (j, o) in column[..k].iter_mut().enumerate() {
-                if ends[j] <= k {
-                    *o = zero;
-                }
-            }
-        }
+        ancestor_chunks(column, k, |r0| dot_chunk(&ak, s, r0));
+        let r0 = k / LANES * LANES;
+        write_chunk::<T, N>(column, r0, dot_chunk(&ak, s, r0));
+        zero_unrelated(column, k, least_end, ends);
     }
     // The lower triangle from the upper: M_kj = M_jk, the same six products added in the same
     // order as (I^C S)_j · S_k (multiplication commutes exactly), so the matrix is what the
